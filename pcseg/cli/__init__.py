@@ -1,0 +1,1 @@
+"""The ``pcseg`` command line: one module per subcommand, each with ``add_args`` and ``run``."""

@@ -1,0 +1,81 @@
+"""Entry point of the ``pcseg`` console script.
+
+Every subcommand module has ``add_args(parser)`` and ``run(args) -> int``.
+A :class:`~pcseg.errors.PcsegError` becomes one line on stderr and exit code
+2; ``--debug`` shows its traceback instead.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import logging
+import sys
+
+from .. import __version__
+from ..errors import PcsegError
+
+#: subcommand -> (module under pcseg.cli, one-line help)
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "info": ("info", "describe a scan: points, faces, bounding box, guessed units and up axis"),
+    "synth": ("synth", "generate synthetic human scans with true parts and landmarks"),
+    "features": ("features", "detect HKS feature points (candidate landmarks)"),
+    "segment": ("segment", "segment a scan into the 11 body parts"),
+    "baseline": ("baseline", "segment with a baseline method (k-means) for comparison"),
+    "eval": ("eval", "score results against ground truth"),
+    "view": ("view", "show a cloud coloured by part in an Open3D window"),
+    "pick": ("pick", "click landmarks in an Open3D window and save them as JSON"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="pcseg",
+        description="Semantic segmentation of human body scans (heat kernel + geodesic distance).",
+    )
+    parser.add_argument("--version", action="version", version=f"pcseg {__version__}")
+    common = argparse.ArgumentParser(add_help=False)
+    common.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
+    common.add_argument("-q", "--quiet", action="count", default=0, help="less log output")
+    common.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND")
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        module = importlib.import_module(f"{__package__}.{module_name}")
+        sp = sub.add_parser(name, help=help_text, description=help_text, parents=[common])
+        module.add_args(sp)
+        sp.set_defaults(_run=module.run)
+    return parser
+
+
+def _configure_logging(verbose: int, quiet: int) -> None:
+    level = logging.INFO - 10 * verbose + 10 * quiet
+    logging.basicConfig(
+        level=max(logging.DEBUG, min(level, logging.CRITICAL)),
+        format="pcseg: %(levelname)s: %(message)s",
+        stream=sys.stderr,
+        force=True,
+    )
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run ``pcseg`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if not getattr(args, "command", None):
+        parser.print_help(sys.stderr)
+        return 2
+    _configure_logging(args.verbose, args.quiet)
+    try:
+        return int(args._run(args) or 0)
+    except PcsegError as exc:
+        if args.debug:
+            raise
+        sys.stderr.write(f"pcseg {args.command}: error: {exc}\n")
+        return 2
+    except KeyboardInterrupt:
+        sys.stderr.write(f"pcseg {args.command}: interrupted\n")
+        return 130
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

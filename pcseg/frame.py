@@ -1,0 +1,84 @@
+"""Guessing a scan's units and up axis from its geometry alone.
+
+Scanners write metres, centimetres or millimetres, Z-up or Y-up; nothing in
+the file says which. A person is 1-2.2 m tall (less when sitting or
+squatting), which pins the units; the up axis is the coordinate axis along
+which the body is longest, preferring the conventional Z, then Y, when two
+are close (a T-pose is about as wide as it is tall).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+__all__ = ["UNIT_SCALES", "guess_units", "guess_up_axis", "robust_extent"]
+
+#: unit name -> metres per unit.
+UNIT_SCALES: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
+
+#: plausible body extents in metres (a squatting child to a tall adult in a T-pose).
+_BODY_EXTENT_M = (0.5, 2.8)
+
+_AXES = "xyz"
+
+
+def robust_extent(points: np.ndarray, trim: float = 0.005) -> np.ndarray:
+    """Extent along each axis, ignoring the outermost ``trim`` share of points on each side.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+    trim : float
+        Fraction cut at each end before measuring.
+
+    Returns
+    -------
+    extent : (3,) float
+        Trimmed range along x, y, z, in the points' units.
+    """
+    lo, hi = np.quantile(points, [trim, 1.0 - trim], axis=0)
+    return hi - lo
+
+
+def guess_units(points: np.ndarray) -> str | None:
+    """Guess whether coordinates are metres, centimetres or millimetres.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+        Finite coordinates of a scanned person.
+
+    Returns
+    -------
+    units : {"m", "cm", "mm"} or None
+        None when no unit makes the body a plausible size.
+    """
+    size = float(np.max(robust_extent(points)))
+    for name in ("m", "cm", "mm"):
+        metres = size * UNIT_SCALES[name]
+        if _BODY_EXTENT_M[0] <= metres <= _BODY_EXTENT_M[1]:
+            return name
+    return None
+
+
+def guess_up_axis(points: np.ndarray, tolerance: float = 0.15) -> str:
+    """Guess the up axis as the axis of the largest trimmed extent.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+        Finite coordinates.
+    tolerance : float
+        Axes within this relative margin of the longest count as ties, broken
+        in favour of z, then y.
+
+    Returns
+    -------
+    axis : {"x", "y", "z"}
+    """
+    extent = robust_extent(points)
+    longest = extent.max()
+    for axis in ("z", "y", "x"):
+        if extent[_AXES.index(axis)] >= (1.0 - tolerance) * longest:
+            return axis
+    return "z"  # unreachable: the longest axis always qualifies
