@@ -104,7 +104,7 @@ def _run_dataset(args: argparse.Namespace) -> int:
     with io.atomic_path(out / "table.md") as tmp:
         tmp.write_text(table, encoding="utf-8")
     figure = Path(args.figure) if args.figure else out / "comparison.png"
-    if results:
+    if any(r.error is None for r in results):
         _draw_comparison(args.dataset, results, figure)
         log.info("comparison figure: %s", figure)
     sys.stdout.write(table)
@@ -113,15 +113,17 @@ def _run_dataset(args: argparse.Namespace) -> int:
 
 
 def _draw_comparison(dataset: str, results: list, figure: Path) -> None:
-    """One row per posture (its first case), truth beside each method's labels."""
+    """One row per posture (its first case that no method failed on), truth beside each method."""
     from ..figures import body_view_frame, comparison_figure
 
     root, cases = load_index(dataset)
     by_name = {c["name"]: c for c in cases}
     methods = list(dict.fromkeys(r.method for r in results))
     first_case: dict[str, str] = {}
+    failed = {r.case for r in results if r.error}
     for r in results:
-        first_case.setdefault(r.pose, r.case)
+        if r.case not in failed:
+            first_case.setdefault(r.pose, r.case)
     rows = []
     for pose, name in first_case.items():
         entry = by_name[name]
