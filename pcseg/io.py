@@ -33,6 +33,7 @@ __all__ = [
     "read_landmarks",
     "write_landmarks",
     "write_json",
+    "to_jsonable",
     "atomic_path",
     "check_output_path",
 ]
@@ -120,7 +121,7 @@ def read(path: str | os.PathLike) -> Scan:
         ".txt": _read_text_cloud,
         ".obj": _read_obj,
         ".stl": _read_open3d_mesh,
-        ".off": _read_open3d_mesh,
+        ".off": _read_off,
     }
     if suffix not in readers:
         raise ReadError(
@@ -219,10 +220,57 @@ def _quiet_open3d() -> Iterator[object]:
         o3d.utility.set_verbosity_level(previous)
 
 
+def _pcd_header(path: Path) -> tuple[int, str, int]:
+    """Parse a PCD header: (declared points, data kind, bytes of body per point).
+
+    Open3D fills the points a truncated ASCII PCD lacks with uninitialised
+    memory and raises nothing, so the body is checked against the header here.
+    """
+    with open(path, "rb") as fh:
+        head = fh.read(1 << 16)
+    fields: dict[str, list[str]] = {}
+    offset = 0
+    for raw in head.split(b"\n"):
+        offset += len(raw) + 1
+        tokens = raw.decode("ascii", errors="replace").split()
+        if not tokens or tokens[0].startswith("#"):
+            continue
+        fields[tokens[0].upper()] = tokens[1:]
+        if tokens[0].upper() == "DATA":
+            break
+    else:
+        raise ReadError(f"{path}: not a PCD file (no header ending in a DATA line)")
+    try:
+        if "POINTS" in fields:
+            declared = int(fields["POINTS"][0])
+        else:
+            declared = int(fields["WIDTH"][0]) * int(fields["HEIGHT"][0])
+        sizes = [int(v) for v in fields.get("SIZE", [])]
+        counts = [int(v) for v in fields.get("COUNT", ["1"] * len(sizes))]
+        kind = fields["DATA"][0].lower()
+    except (KeyError, IndexError, ValueError):
+        raise ReadError(f"{path}: corrupt PCD header (POINTS, SIZE or DATA unreadable)") from None
+    body = path.stat().st_size - offset
+    if kind == "ascii":
+        with open(path, "rb") as fh:
+            fh.seek(min(offset, path.stat().st_size))
+            rows = sum(1 for line in fh if line.strip())
+        if rows < declared:
+            raise ReadError(f"{path}: truncated PCD file ({rows} of {declared} points present)")
+    elif kind == "binary":
+        needed = declared * sum(s * c for s, c in zip(sizes, counts))
+        if body < needed:
+            raise ReadError(f"{path}: truncated PCD file ({body} of {needed} data bytes present)")
+    return declared, kind, body
+
+
 def _read_pcd(path: Path) -> Scan:
+    declared, _, _ = _pcd_header(path)
     with _quiet_open3d() as o3d:
         cloud = o3d.io.read_point_cloud(str(path), format="pcd")
     points = np.asarray(cloud.points)
+    if len(points) and len(points) != declared:
+        raise ReadError(f"{path}: corrupt PCD file (header says {declared} points, read {len(points)})")
     scan = Scan(points=points)
     if cloud.has_normals():
         scan.normals = np.asarray(cloud.normals).copy()
@@ -242,6 +290,64 @@ def _read_open3d_mesh(path: Path) -> Scan:
     return scan
 
 
+def _read_off(path: Path) -> Scan:
+    """ASCII OFF (also COFF/NOFF): ``[C]OFF``, ``nv nf ne``, vertex lines, face lines.
+
+    Parsed here because Open3D returns uninitialised vertices, without an
+    error, for a truncated OFF file.
+    """
+    try:
+        text = path.read_text(encoding="utf-8", errors="strict")
+    except UnicodeDecodeError:
+        raise ReadError(f"{path}: not an ASCII OFF file (binary content)") from None
+    lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
+    lines = [tokens for tokens in lines if tokens]
+    if not lines:
+        return Scan(points=np.empty((0, 3)))
+    head = lines[0]
+    keyword = head[0].upper() if head[0].upper().endswith("OFF") else ""
+    if keyword:
+        if "BINARY" in (t.upper() for t in head[1:]):
+            raise ReadError(f"{path}: binary OFF is not supported; convert it to ASCII OFF or PLY")
+        head, rest = head[1:], lines[1:]
+        if not head and rest:
+            head, rest = rest[0], rest[1:]
+    else:
+        rest = lines[1:]
+    try:
+        n_vertices, n_faces = int(head[0]), int(head[1])
+    except (IndexError, ValueError):
+        raise ReadError(f"{path}: corrupt OFF header (expected 'nv nf ne' counts)") from None
+    if n_vertices < 0 or n_faces < 0 or len(rest) < n_vertices + n_faces:
+        raise ReadError(
+            f"{path}: truncated OFF file (header declares {n_vertices} vertices and "
+            f"{n_faces} faces; {len(rest)} data lines present)"
+        )
+    try:
+        vertices = [[float(v) for v in tokens] for tokens in rest[:n_vertices]]
+        polygons = []
+        for tokens in rest[n_vertices : n_vertices + n_faces]:
+            k = int(tokens[0])
+            if k < 3 or len(tokens) < k + 1:
+                raise ValueError
+            polygons.append([int(v) for v in tokens[1 : k + 1]])
+    except ValueError:
+        raise ReadError(f"{path}: malformed vertex or face line in OFF file") from None
+    if any(len(v) < 3 for v in vertices):
+        raise ReadError(f"{path}: an OFF vertex has fewer than three coordinates")
+    scan = Scan(points=np.asarray([v[:3] for v in vertices], dtype=np.float64).reshape(-1, 3))
+    if polygons:
+        scan.faces = _triangulate(polygons)
+    # vertex line: x y z [nx ny nz if N] [r g b [a] if C] (the [ST][C][N]OFF keyword)
+    first = 6 if "N" in keyword[:-3] else 3
+    if "N" in keyword[:-3] and all(len(v) >= 6 for v in vertices):
+        scan.normals = np.asarray([v[3:6] for v in vertices], dtype=np.float64).reshape(-1, 3)
+    if "C" in keyword[:-3] and all(len(v) >= first + 3 for v in vertices):
+        cols = np.asarray([v[first : first + 3] for v in vertices]).reshape(-1, 3)
+        scan.colors = np.clip(np.round(cols * 255 if cols.max() <= 1 else cols), 0, 255).astype(np.uint8)
+    return scan
+
+
 def _read_text_cloud(path: Path) -> Scan:
     """XYZ / PTS / TXT: one point a line, ``x y z [...]``, spaces or commas.
 
@@ -258,14 +364,31 @@ def _read_text_cloud(path: Path) -> Scan:
     start = 0
     while start < len(lines) and start < 20 and _numbers_in(lines[start], delimiter) < 3:
         start += 1
-    body = [ln for ln in lines[start:] if ln.strip() and not ln.lstrip().startswith("#")]
+    numbered = [
+        (lineno, ln)
+        for lineno, ln in enumerate(lines[start:], start + 1)
+        if ln.strip() and not ln.lstrip().startswith("#")
+    ]
+    body = [ln for _, ln in numbered]
     if not body:
         return Scan(points=np.empty((0, 3)))
     ncols = len(body[0].replace(",", " ").split())
     try:
         table = np.loadtxt(body, delimiter=delimiter, ndmin=2, dtype=np.float64)
-    except ValueError as exc:
-        raise ReadError(f"{path}: malformed line in text point file ({exc})") from None
+    except ValueError:
+        # loadtxt counts rows of the body, not lines of the file: find the line to name
+        for lineno, ln in numbered:
+            fields = ln.split(delimiter) if delimiter else ln.split()
+            try:
+                ok = len(fields) == ncols and bool([float(f) for f in fields])
+            except ValueError:
+                ok = False
+            if not ok:
+                raise ReadError(
+                    f"{path}: line {lineno} is not {ncols} numbers like the lines before it: "
+                    f"{ln.strip()[:60]!r}"
+                ) from None
+        raise ReadError(f"{path}: malformed text point file") from None
     if table.shape[1] < 3:
         raise ReadError(f"{path}: each line needs at least x y z (found {ncols} columns)")
     scan = Scan(points=table[:, :3].copy())
@@ -303,6 +426,8 @@ def _read_obj(path: Path) -> Scan:
                         colors.append([float(v) for v in values[3:6]])
                 elif line.startswith("f "):
                     idx = [int(tok.split("/")[0]) for tok in line.split()[1:]]
+                    if 0 in idx:
+                        raise ValueError("OBJ indices start at 1")
                     polygons.append([i - 1 if i > 0 else len(vertices) + i for i in idx])
     except (ValueError, IndexError):
         raise ReadError(f"{path}: malformed OBJ line {lineno}") from None
@@ -370,6 +495,10 @@ def atomic_path(target: str | os.PathLike) -> Iterator[Path]:
     if not parent.exists():
         raise WriteError(f"{target}: folder {parent} does not exist")
     fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=parent)
+    # mkstemp makes the file 0600; give the output the mode a plain open() would
+    umask = os.umask(0)
+    os.umask(umask)
+    os.fchmod(fd, 0o666 & ~umask)
     os.close(fd)
     tmp_path = Path(tmp)
     try:
@@ -467,6 +596,11 @@ def write_labelled(
         )
     if not np.issubdtype(labels.dtype, np.integer):
         raise InputError(f"labels should be integers, dtype is {labels.dtype}")
+    info = np.iinfo(np.int32)
+    if len(labels) and (labels.min() < info.min or labels.max() > info.max):
+        raise InputError(
+            f"labels should fit the PLY int property (int32); range is {labels.min()}..{labels.max()}"
+        )
     if label_kind not in ("parts", "clusters"):
         raise InputError(f"label_kind should be 'parts' or 'clusters', is {label_kind!r}")
     table = _ply_vertex_table(scan.points, labels=labels, colors=label_colors(labels))
@@ -494,13 +628,31 @@ def write_scan(path: str | os.PathLike, scan: Scan, text: bool = False) -> Path:
     return path
 
 
+def to_jsonable(value: object) -> object:
+    """Numpy scalars and arrays to Python; NaN and inf to None (JSON has neither)."""
+    if isinstance(value, dict):
+        return {str(k): to_jsonable(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [to_jsonable(v) for v in value]
+    if isinstance(value, np.ndarray):
+        return to_jsonable(value.tolist())
+    if isinstance(value, np.generic):
+        value = value.item()
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
+
+
 def write_json(path: str | os.PathLike, payload: object) -> Path:
-    """Write ``payload`` as indented JSON, atomically."""
+    """Write ``payload`` as indented JSON, atomically.
+
+    Numpy values become Python numbers and lists; NaN and inf become null.
+    """
     path = Path(path)
     try:
         with atomic_path(path) as tmp:
             with open(tmp, "w", encoding="utf-8") as fh:
-                json.dump(payload, fh, indent=2, allow_nan=False)
+                json.dump(to_jsonable(payload), fh, indent=2, allow_nan=False)
                 fh.write("\n")
     except OSError as exc:
         raise WriteError(f"{path}: cannot write ({exc.strerror or exc})") from None
@@ -568,6 +720,8 @@ def read_landmarks(path: str | os.PathLike) -> dict[str, np.ndarray]:
         payload = json.loads(path.read_text(encoding="utf-8"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ReadError(f"{path}: not valid JSON ({exc})") from None
+    except OSError as exc:
+        raise ReadError(f"{path}: cannot read ({exc.strerror or exc})") from None
     if not isinstance(payload, dict):
         raise ReadError(f"{path}: landmarks JSON should be an object keyed fp1..fp13")
     by_name = {name: key for key, name in LANDMARK_NAMES.items()}
