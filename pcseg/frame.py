@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["UNIT_SCALES", "guess_units", "guess_up_axis", "robust_extent"]
+__all__ = ["UNIT_SCALES", "guess_units", "guess_up_axis", "robust_extent", "up_rotation"]
 
 #: unit name -> metres per unit.
 UNIT_SCALES: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -82,3 +82,32 @@ def guess_up_axis(points: np.ndarray, tolerance: float = 0.15) -> str:
         if extent[_AXES.index(axis)] >= (1.0 - tolerance) * longest:
             return axis
     return "z"  # unreachable: the longest axis always qualifies
+
+
+def up_rotation(up: str) -> np.ndarray:
+    """Proper rotation taking the given input axis to +z.
+
+    The other two axes follow cyclically (up ``y``: x' = z, y' = x, z' = y),
+    and a negative axis (``"-y"``) adds a half turn about the new x axis.
+
+    Parameters
+    ----------
+    up : {"x", "y", "z", "-x", "-y", "-z"}
+
+    Returns
+    -------
+    rotation : (3, 3) float
+        ``canonical = points @ rotation.T`` has +z up; det is +1.
+    """
+    text = up.strip().lower().lstrip("+")
+    negative = text.startswith("-")
+    axis = text.lstrip("-")
+    if axis not in _AXES:
+        raise ValueError(f"up axis should be x, y or z (optionally with a sign), got {up!r}")
+    a = _AXES.index(axis)
+    rotation = np.zeros((3, 3))
+    for row in range(3):  # canonical axis `row` takes input axis (a + 1 + row) % 3
+        rotation[row, (a + 1 + row) % 3] = 1.0
+    if negative:
+        rotation = np.diag([1.0, -1.0, -1.0]) @ rotation
+    return rotation

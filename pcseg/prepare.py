@@ -1,0 +1,557 @@
+"""Scan preparation: from a raw scan to a clean working subsample of the body.
+
+The paper starts from clean TOSCA meshes; a scanner gives more: floor points,
+stray outliers, small separate clusters, duplicate points, any units and any
+up axis. :func:`prepare_scan` finds the body and chooses the *working
+resolution*, a subsample of the body sized by point count (never by units),
+on which the spectral work runs, with a mapping back to every input point.
+
+Every step is scale-free: distances are measured in voxel sizes chosen from
+point counts, so the same scan in metres or millimetres, shuffled, translated
+or with its axes permuted gives the same body and the same working points.
+
+Steps, in order:
+
+1. drop non-finite points (:func:`pcseg.checks.finite_point_mask`);
+2. bin the points on a *cleaning grid* of about ``clean_points`` voxels and
+   work on one representative per voxel;
+3. find a floor: a dense thin slab at one end of a coordinate axis, much wider
+   than it is thick; its normal gives the up axis and its points are dropped;
+4. split the representatives into connected components (voxel adjacency) and
+   keep the large ones: stray outliers and small separate clusters go;
+5. guess units (body height) and the up axis when not given;
+6. build the canonical frame (metres, +z up, origin under the body centre at
+   the lowest body point) and bin the body on a *working grid* of about
+   ``target_points`` voxels, one input point per voxel (duplicates merge);
+7. map every body input point to its nearest working point.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse.csgraph import connected_components
+from scipy.spatial import cKDTree
+
+from .checks import finite_point_mask
+from .errors import InputError
+from .frame import UNIT_SCALES, guess_units, guess_up_axis, up_rotation
+
+__all__ = ["PreparedScan", "prepare_scan", "voxel_representatives", "DEFAULT_TARGET_POINTS"]
+
+log = logging.getLogger(__name__)
+
+#: default size of the working subsample (see notes/features.md for the measurements).
+DEFAULT_TARGET_POINTS = 6000
+
+#: default size of the cleaning grid (floor, outliers, clusters are found on it).
+DEFAULT_CLEAN_POINTS = 40000
+
+#: a working set smaller than this cannot carry a useful spectrum.
+MIN_WORKING_POINTS = 200
+
+_AXES = "xyz"
+
+
+@dataclass
+class PreparedScan:
+    """A scan split into body and background, with a working subsample of the body.
+
+    Attributes
+    ----------
+    body_mask : (n,) bool
+        True for body points; False for floor, outliers, small clusters and
+        non-finite points (they get label 0).
+    working_index : (w,) int
+        Indices into the input points of the working subsample.
+    input_to_working : (n,) int
+        For every body input point the index (into ``working_index``) of its
+        nearest working point; -1 for background.
+    scale : float
+        Metres per input unit.
+    units : str
+        ``"m"``, ``"cm"`` or ``"mm"`` (given or guessed).
+    up_axis : str
+        Input axis pointing up: ``"x"``, ``"y"``, ``"z"``, or with a ``"-"``
+        prefix when the body stands along the negative axis.
+    rotation : (3, 3) float
+        Proper rotation from input axes to canonical axes.
+    origin : (3,) float
+        Input coordinates of the canonical origin (under the body centre, at
+        the lowest body point). ``canonical = (points - origin) @ rotation.T * scale``.
+    working_points : (w, 3) float
+        Working points in the canonical frame (metres, +z up).
+    working_faces : (m, 3) int or None
+        Triangles over the working points (mesh input kept at full
+        resolution only), else None.
+    diagnostics : dict
+        Counts and choices made (floor points, clusters dropped, voxel
+        sizes, guesses), for logs and reports.
+    """
+
+    body_mask: np.ndarray
+    working_index: np.ndarray
+    input_to_working: np.ndarray
+    scale: float
+    units: str
+    up_axis: str
+    rotation: np.ndarray
+    origin: np.ndarray
+    working_points: np.ndarray
+    working_faces: np.ndarray | None = None
+    diagnostics: dict = field(default_factory=dict)
+
+    @property
+    def n_input(self) -> int:
+        """Number of input points."""
+        return int(len(self.body_mask))
+
+    @property
+    def n_working(self) -> int:
+        """Number of working points."""
+        return int(len(self.working_index))
+
+    def to_canonical(self, points: np.ndarray) -> np.ndarray:
+        """Input coordinates -> canonical metres (+z up).
+
+        Parameters
+        ----------
+        points : (m, 3) float
+            Input coordinates.
+
+        Returns
+        -------
+        canonical : (m, 3) float
+        """
+        return (np.asarray(points, dtype=float) - self.origin) @ self.rotation.T * self.scale
+
+    def to_input(self, canonical: np.ndarray) -> np.ndarray:
+        """Canonical metres -> input coordinates (inverse of :meth:`to_canonical`).
+
+        Parameters
+        ----------
+        canonical : (m, 3) float
+
+        Returns
+        -------
+        points : (m, 3) float
+        """
+        return (np.asarray(canonical, dtype=float) / self.scale) @ self.rotation + self.origin
+
+
+# --------------------------------------------------------------------------- voxels
+
+
+def _voxel_keys(points: np.ndarray, size: float, lo: np.ndarray) -> np.ndarray:
+    cells = np.floor((points - lo) / size).astype(np.int64)
+    # cells are >= 0; pack three 21-bit coordinates into one int64 key.
+    cells = np.minimum(cells, (1 << 21) - 1)
+    return (cells[:, 0] << 42) | (cells[:, 1] << 21) | cells[:, 2]
+
+
+def _count_voxels(points: np.ndarray, size: float, lo: np.ndarray) -> int:
+    return int(len(np.unique(_voxel_keys(points, size, lo))))
+
+
+def voxel_size_for_count(points: np.ndarray, target: int, lo: np.ndarray | None = None) -> float:
+    """Voxel size whose grid has about ``target`` occupied voxels.
+
+    On a surface the occupied count goes as size**-2, which a few fixed-point
+    steps exploit.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+    target : int
+        Wanted number of occupied voxels.
+    lo : (3,) float, optional
+        Grid corner (default: the points' minimum).
+
+    Returns
+    -------
+    size : float
+        In the points' units.
+    """
+    lo = points.min(axis=0) if lo is None else lo
+    extent = float(np.max(points.max(axis=0) - lo))
+    if extent <= 0:
+        return 1.0
+    size = extent / np.sqrt(max(target, 1) / 6.0)  # box surface ~ 6 extent^2
+    for _ in range(6):
+        count = _count_voxels(points, size, lo)
+        if abs(count - target) <= 0.03 * target or count == 0:
+            break
+        size *= float(np.clip(np.sqrt(count / target), 0.5, 2.0))
+    return float(size)
+
+
+def voxel_representatives(
+    points: np.ndarray, size: float, lo: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """One representative point per occupied voxel.
+
+    The representative is the point nearest the centroid of its voxel's
+    points, ties broken by coordinates, so the choice depends neither on the
+    order of the points nor on duplicates.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+    size : float
+        Voxel edge, in the points' units.
+    lo : (3,) float
+        Grid corner.
+
+    Returns
+    -------
+    reps : (v,) int
+        Index into ``points`` of each voxel's representative, voxels in key order.
+    voxel_of : (n,) int
+        Voxel (index into ``reps``) of every point.
+    """
+    keys = _voxel_keys(points, size, lo)
+    uniq, voxel_of = np.unique(keys, return_inverse=True)
+    voxel_of = voxel_of.ravel()
+    v = len(uniq)
+    counts = np.bincount(voxel_of, minlength=v).astype(float)
+    centroid = np.stack(
+        [np.bincount(voxel_of, weights=points[:, a], minlength=v) for a in range(3)], axis=1
+    ) / counts[:, None]
+    d2 = np.sum((points - centroid[voxel_of]) ** 2, axis=1)
+    # sort by voxel, then distance, then coordinates: the first of each voxel wins.
+    order = np.lexsort((points[:, 2], points[:, 1], points[:, 0], d2, voxel_of))
+    first = np.ones(len(order), dtype=bool)
+    first[1:] = voxel_of[order[1:]] != voxel_of[order[:-1]]
+    reps = order[first]
+    return reps, voxel_of
+
+
+# --------------------------------------------------------------------------- floor
+
+
+def _find_floor(
+    reps: np.ndarray, voxel: float, min_fraction: float = 0.04
+) -> tuple[str | None, np.ndarray]:
+    """Look for a floor slab at either end of each coordinate axis.
+
+    A floor is a thin slab (a few voxels thick) at the extreme of an axis that
+    holds at least ``min_fraction`` of the representatives and is wider, in
+    both other directions, than 60% of the scan's extent along them.
+
+    Parameters
+    ----------
+    reps : (v, 3) float
+        Voxel representatives.
+    voxel : float
+        Cleaning voxel size.
+
+    Returns
+    -------
+    up : str or None
+        Up axis implied by the floor (``"z"``, ``"-y"``, ...), None if no floor.
+    floor : (v,) bool
+        Representatives on the floor.
+    """
+    v = len(reps)
+    best = (0.0, None, np.zeros(v, dtype=bool))
+    lo_all = np.quantile(reps, 0.001, axis=0)
+    hi_all = np.quantile(reps, 0.999, axis=0)
+    for a in range(3):
+        others = [b for b in range(3) if b != a]
+        for sign in (1.0, -1.0):
+            coord = sign * reps[:, a]
+            # densest thin layer near the extreme: a histogram in voxel-size bins
+            start = float(np.quantile(coord, 0.0005))
+            height = coord - start
+            near = height < 12 * voxel
+            if near.sum() < min_fraction * v:
+                continue
+            hist = np.bincount(np.floor(np.maximum(height[near], 0) / voxel).astype(int))
+            peak = int(np.argmax(hist))
+            # slab: the peak layer and its neighbours
+            slab = near & (height >= (peak - 1.5) * voxel) & (height < (peak + 2.5) * voxel)
+            frac = slab.sum() / v
+            if frac < min_fraction:
+                continue
+            span = np.ptp(reps[slab][:, others], axis=0)
+            full = hi_all[others] - lo_all[others]
+            if np.all(span >= 0.6 * full) and frac > best[0]:
+                best = (frac, ("" if sign > 0 else "-") + _AXES[a], slab)
+    frac, up, slab = best
+    if up is None:
+        return None, slab
+    # refine: fit a plane to the slab (it may be slightly tilted) and take
+    # everything within a band of it, on and below.
+    pts = reps[slab]
+    centre = pts.mean(axis=0)
+    _, _, vt = np.linalg.svd(pts - centre, full_matrices=False)
+    normal = vt[2]
+    a = _AXES.index(up[-1])
+    if normal[a] * (-1.0 if up.startswith("-") else 1.0) < 0:
+        normal = -normal
+    # a floor must be roughly perpendicular to its axis
+    if abs(normal[a]) < np.cos(np.radians(25)):
+        return None, np.zeros(v, dtype=bool)
+    dist = (reps - centre) @ normal
+    resid = np.abs(dist[slab])
+    band = max(2.0 * voxel, 3.0 * float(np.quantile(resid, 0.9)))
+    floor = dist < band
+    return up, floor
+
+
+# --------------------------------------------------------------------------- components
+
+
+def _components(reps: np.ndarray, radius: float) -> tuple[int, np.ndarray]:
+    tree = cKDTree(reps)
+    pairs = tree.query_pairs(radius, output_type="ndarray")
+    n = len(reps)
+    graph = sparse.coo_matrix(
+        (np.ones(len(pairs), dtype=np.int8), (pairs[:, 0], pairs[:, 1])), shape=(n, n)
+    )
+    return connected_components(graph, directed=False)
+
+
+# --------------------------------------------------------------------------- main
+
+
+def _parse_up(up: str) -> str:
+    text = str(up).strip().lower().lstrip("+")
+    if text not in ("x", "y", "z", "-x", "-y", "-z"):
+        raise InputError(f"up axis should be one of x, y, z, -x, -y, -z; got {up!r}")
+    return text
+
+
+def _parse_units(units: str | float) -> tuple[str, float]:
+    if isinstance(units, (int, float)) and not isinstance(units, bool):
+        if not np.isfinite(units) or units <= 0:
+            raise InputError(f"units scale should be a positive number of metres, got {units!r}")
+        return f"{float(units):g}m", float(units)
+    text = str(units).strip().lower()
+    if text not in UNIT_SCALES:
+        raise InputError(f"units should be one of {', '.join(UNIT_SCALES)}; got {units!r}")
+    return text, UNIT_SCALES[text]
+
+
+def _clean_faces(faces: np.ndarray, n: int) -> np.ndarray:
+    faces = np.asarray(faces)
+    if faces.ndim != 2 or faces.shape[1] != 3:
+        raise InputError(f"faces should have shape (m, 3), shape is {faces.shape}")
+    if len(faces) and (faces.min() < 0 or faces.max() >= n):
+        raise InputError(f"faces index vertices outside 0..{n - 1}")
+    return faces.astype(np.int64)
+
+
+def prepare_scan(
+    points: np.ndarray,
+    faces: np.ndarray | None = None,
+    *,
+    units: str | float | None = None,
+    up: str | None = None,
+    target_points: int = DEFAULT_TARGET_POINTS,
+    clean_points: int = DEFAULT_CLEAN_POINTS,
+    remove_floor: bool = True,
+    min_cluster_fraction: float = 0.05,
+    mesh_max_points: int | None = None,
+) -> PreparedScan:
+    """Find the body in a raw scan and choose its working subsample.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+        Input coordinates (any units, any up axis).
+    faces : (m, 3) int, optional
+        Triangles of a mesh input.
+    units : {"m", "cm", "mm"} or float, optional
+        Input units (or metres per unit); guessed from the body height if None.
+    up : {"x", "y", "z", "-x", "-y", "-z"}, optional
+        Input axis pointing up; from the floor, else the body's longest axis, if None.
+    target_points : int
+        Approximate size of the working subsample.
+    clean_points : int
+        Approximate size of the grid on which floor and clusters are found.
+    remove_floor : bool
+        Look for and drop a floor.
+    min_cluster_fraction : float
+        Connected pieces smaller than this fraction of the largest are background.
+    mesh_max_points : int, optional
+        A mesh with at most this many body vertices keeps all of them, and
+        its faces, as the working set (default: ``2 * target_points``);
+        a larger mesh is subsampled as a point cloud.
+
+    Returns
+    -------
+    PreparedScan
+
+    Raises
+    ------
+    InputError
+        Bad shapes, too many non-finite points, no plausible body size
+        (when ``units`` is not given), or too little left after cleaning.
+    """
+    points = np.asarray(points, dtype=float)
+    finite = finite_point_mask(points, min_points=MIN_WORKING_POINTS, what="points")
+    n = len(points)
+    if faces is not None:
+        faces = _clean_faces(faces, n)
+    if target_points < MIN_WORKING_POINTS:
+        raise InputError(f"target_points should be at least {MIN_WORKING_POINTS}, got {target_points}")
+    diag: dict = {"n_input": n, "n_nonfinite": int(n - finite.sum())}
+
+    fin_idx = np.flatnonzero(finite)
+    fpts = points[fin_idx]
+    lo = fpts.min(axis=0)
+
+    # -- cleaning grid
+    clean_size = voxel_size_for_count(fpts, clean_points, lo)
+    reps, voxel_of = voxel_representatives(fpts, clean_size, lo)
+    rpts = fpts[reps]
+    keep_rep = np.ones(len(reps), dtype=bool)
+    diag["clean_voxel"] = clean_size
+    diag["n_clean_voxels"] = int(len(reps))
+
+    # -- floor
+    floor_up = None
+    if remove_floor:
+        floor_up, floor = _find_floor(rpts, clean_size)
+        if floor_up is not None:
+            keep_rep &= ~floor
+            log.info("floor found normal to %s: %d of %d voxels", floor_up, floor.sum(), len(reps))
+    diag["floor_up"] = floor_up
+    diag["n_floor_voxels"] = int((~keep_rep).sum())
+
+    # -- components (stray outliers and small clusters)
+    sub = np.flatnonzero(keep_rep)
+    if len(sub) < MIN_WORKING_POINTS:
+        raise InputError(f"only {len(sub)} voxels left after removing the floor; no body found")
+    n_comp, comp = _components(rpts[sub], 2.5 * clean_size)
+    sizes = np.bincount(comp, minlength=n_comp)
+    big = sizes >= min_cluster_fraction * sizes.max()
+    keep_rep[sub[~big[comp]]] = False
+    diag["n_components"] = int(n_comp)
+    diag["n_components_kept"] = int(big.sum())
+    diag["n_cluster_voxels_dropped"] = int(sizes[~big].sum())
+
+    body_fin = keep_rep[voxel_of]
+    body_mask = np.zeros(n, dtype=bool)
+    body_mask[fin_idx[body_fin]] = True
+    body_pts = points[body_mask]
+    if len(body_pts) < MIN_WORKING_POINTS:
+        raise InputError(f"only {len(body_pts)} body points left after cleaning")
+
+    # -- units and up axis
+    if units is None:
+        guessed = guess_units(body_pts)
+        if guessed is None:
+            size = float(np.max(np.ptp(body_pts, axis=0)))
+            raise InputError(
+                f"cannot guess the units: the body is {size:g} units long, not a person's size "
+                "in m, cm or mm; pass units explicitly (--units)"
+            )
+        units_name, scale = guessed, UNIT_SCALES[guessed]
+        diag["units_guessed"] = True
+    else:
+        units_name, scale = _parse_units(units)
+        diag["units_guessed"] = False
+    if up is None:
+        up_axis = floor_up if floor_up is not None else guess_up_axis(body_pts)
+        diag["up_guessed"] = "floor" if floor_up is not None else "longest_axis"
+    else:
+        up_axis = _parse_up(up)
+        diag["up_guessed"] = False
+    rotation = up_rotation(up_axis)
+
+    rotated = body_pts @ rotation.T
+    origin_rot = np.array(
+        [np.median(rotated[:, 0]), np.median(rotated[:, 1]), rotated[:, 2].min()]
+    )
+    origin = origin_rot @ rotation  # back to input axes
+    canonical = (body_pts - origin) @ rotation.T * scale
+    body_idx = np.flatnonzero(body_mask)
+
+    # -- working set
+    mesh_limit = 2 * target_points if mesh_max_points is None else mesh_max_points
+    working_faces = None
+    if faces is not None and len(faces) and body_mask.sum() <= mesh_limit:
+        working_index, working_faces = _mesh_working_set(points, faces, body_mask)
+        working_points = (points[working_index] - origin) @ rotation.T * scale
+        diag["working"] = "mesh_vertices"
+    else:
+        if faces is not None:
+            diag["working"] = "mesh_as_points"
+            log.info("mesh with %d body vertices is subsampled as a point cloud", body_mask.sum())
+        else:
+            diag["working"] = "voxel"
+        wlo = np.zeros(3)
+        wlo[:2] = canonical[:, :2].min(axis=0)  # z already starts at 0
+        # size search on the cleaning representatives (cheap), binning on all body points
+        body_reps = canonical[np.searchsorted(body_idx, fin_idx[reps[keep_rep]])]
+        wsize = voxel_size_for_count(body_reps, target_points, wlo)
+        wreps, _ = voxel_representatives(canonical, wsize, wlo)
+        working_index = body_idx[wreps]
+        working_points = canonical[wreps]
+        diag["working_voxel_m"] = wsize
+    w = len(working_index)
+    if w < MIN_WORKING_POINTS:
+        raise InputError(f"the working set has only {w} points; the scan is too small")
+
+    # -- map back
+    tree = cKDTree(working_points)
+    _, nearest = tree.query(canonical, k=1, workers=-1)
+    input_to_working = np.full(n, -1, dtype=np.int64)
+    input_to_working[body_idx] = nearest
+    diag.update(
+        n_body=int(body_mask.sum()),
+        n_background=int(n - body_mask.sum()),
+        n_working=int(w),
+        units=units_name,
+        up_axis=up_axis,
+        height_m=float(canonical[:, 2].max()),
+    )
+    log.info(
+        "prepared scan: %d points, %d body, %d working; units %s, up %s, height %.2f m",
+        n, diag["n_body"], w, units_name, up_axis, diag["height_m"],
+    )
+    return PreparedScan(
+        body_mask=body_mask,
+        working_index=working_index.astype(np.int64),
+        input_to_working=input_to_working,
+        scale=float(scale),
+        units=units_name,
+        up_axis=up_axis,
+        rotation=rotation,
+        origin=origin,
+        working_points=working_points,
+        working_faces=working_faces,
+        diagnostics=diag,
+    )
+
+
+def _mesh_working_set(
+    points: np.ndarray, faces: np.ndarray, body_mask: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """Body vertices of a mesh used by a face (duplicates merged) and the faces over them.
+
+    Returns
+    -------
+    keep : (w,) int
+        Input indices of the working vertices, ascending.
+    faces : (m, 3) int
+        Triangles indexing ``keep``; faces touching background or collapsed
+        by the merge are dropped.
+    """
+    body_idx = np.flatnonzero(body_mask)
+    # merge exact duplicate vertices onto the lowest index of each position
+    _, first, inverse = np.unique(points[body_idx], axis=0, return_index=True, return_inverse=True)
+    canon = np.full(len(points), -1, dtype=np.int64)
+    canon[body_idx] = body_idx[first][inverse.ravel()]
+    f = canon[faces]
+    f = f[np.all(f >= 0, axis=1)]
+    f = f[(f[:, 0] != f[:, 1]) & (f[:, 1] != f[:, 2]) & (f[:, 0] != f[:, 2])]
+    keep = np.unique(f)
+    remap = np.full(len(points), -1, dtype=np.int64)
+    remap[keep] = np.arange(len(keep))
+    return keep, remap[f]
