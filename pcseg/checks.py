@@ -61,6 +61,8 @@ def finite_point_mask(points: np.ndarray, min_points: int = 1, what: str = "poin
     if usable < min_points:
         raise InputError(f"{what}: has {usable} usable points; at least {min_points} are needed")
     good = points[finite]
+    if usable == 1:
+        raise InputError(f"{what}: has a single usable point; there is no shape to segment")
     if np.all(np.ptp(good, axis=0) == 0):
         raise InputError(f"{what}: all {usable} points are identical; there is no shape to segment")
     return finite

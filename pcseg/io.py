@@ -167,11 +167,14 @@ def _read_ply(path: Path) -> Scan:
         if set(triple) <= set(props):
             scan.normals = np.column_stack([vertex[a].astype(np.float64) for a in triple])
             break
-    for triple in (("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue")):
+    colour_names = (("red", "green", "blue"), ("r", "g", "b"))
+    colour_names += (("diffuse_red", "diffuse_green", "diffuse_blue"),)
+    for triple in colour_names:
         if set(triple) <= set(props):
             cols = np.column_stack([vertex[a] for a in triple])
             if np.issubdtype(cols.dtype, np.floating):
-                cols = np.clip(np.round(cols * 255.0 if cols.max(initial=0) <= 1.0 else cols), 0, 255)
+                cols = np.round(cols * 255.0 if cols.max(initial=0) <= 1.0 else cols)
+                cols = np.clip(cols, 0, 255)
             scan.colors = cols.astype(np.uint8)
             break
     if "label" in props:
@@ -258,7 +261,7 @@ def _pcd_header(path: Path) -> tuple[int, str, int]:
         if rows < declared:
             raise ReadError(f"{path}: truncated PCD file ({rows} of {declared} points present)")
     elif kind == "binary":
-        needed = declared * sum(s * c for s, c in zip(sizes, counts))
+        needed = declared * sum(s * c for s, c in zip(sizes, counts, strict=False))
         if body < needed:
             raise ReadError(f"{path}: truncated PCD file ({body} of {needed} data bytes present)")
     return declared, kind, body
@@ -270,7 +273,9 @@ def _read_pcd(path: Path) -> Scan:
         cloud = o3d.io.read_point_cloud(str(path), format="pcd")
     points = np.asarray(cloud.points)
     if len(points) and len(points) != declared:
-        raise ReadError(f"{path}: corrupt PCD file (header says {declared} points, read {len(points)})")
+        raise ReadError(
+            f"{path}: corrupt PCD file (header says {declared} points, read {len(points)})"
+        )
     scan = Scan(points=points)
     if cloud.has_normals():
         scan.normals = np.asarray(cloud.normals).copy()
@@ -286,7 +291,8 @@ def _read_open3d_mesh(path: Path) -> Scan:
     faces = np.asarray(mesh.triangles, dtype=np.int64).copy()
     scan = Scan(points=points, faces=faces if len(faces) else None)
     if mesh.has_vertex_colors():
-        scan.colors = np.clip(np.round(np.asarray(mesh.vertex_colors) * 255), 0, 255).astype(np.uint8)
+        cols = np.round(np.asarray(mesh.vertex_colors) * 255)
+        scan.colors = np.clip(cols, 0, 255).astype(np.uint8)
     return scan
 
 
@@ -344,7 +350,8 @@ def _read_off(path: Path) -> Scan:
         scan.normals = np.asarray([v[3:6] for v in vertices], dtype=np.float64).reshape(-1, 3)
     if "C" in keyword[:-3] and all(len(v) >= first + 3 for v in vertices):
         cols = np.asarray([v[first : first + 3] for v in vertices]).reshape(-1, 3)
-        scan.colors = np.clip(np.round(cols * 255 if cols.max() <= 1 else cols), 0, 255).astype(np.uint8)
+        cols = np.round(cols * 255 if cols.max() <= 1 else cols)
+        scan.colors = np.clip(cols, 0, 255).astype(np.uint8)
     return scan
 
 
@@ -418,7 +425,7 @@ def _read_obj(path: Path) -> Scan:
     polygons: list[list[int]] = []
     try:
         with open(path, "r", encoding="utf-8", errors="replace") as fh:
-            for lineno, line in enumerate(fh, 1):
+            for lineno, line in enumerate(fh, 1):  # noqa: B007 (named in the error)
                 if line.startswith("v "):
                     values = line.split()[1:]
                     vertices.append([float(v) for v in values[:3]])
@@ -440,7 +447,8 @@ def _read_obj(path: Path) -> Scan:
         scan.faces = _triangulate(polygons)
     if colors and len(colors) == len(vertices):
         cols = np.asarray(colors)
-        scan.colors = np.clip(np.round(cols * 255 if cols.max() <= 1 else cols), 0, 255).astype(np.uint8)
+        cols = np.round(cols * 255 if cols.max() <= 1 else cols)
+        scan.colors = np.clip(cols, 0, 255).astype(np.uint8)
     return scan
 
 
@@ -599,7 +607,8 @@ def write_labelled(
     info = np.iinfo(np.int32)
     if len(labels) and (labels.min() < info.min or labels.max() > info.max):
         raise InputError(
-            f"labels should fit the PLY int property (int32); range is {labels.min()}..{labels.max()}"
+            "labels should fit the PLY int property (int32); "
+            f"range is {labels.min()}..{labels.max()}"
         )
     if label_kind not in ("parts", "clusters"):
         raise InputError(f"label_kind should be 'parts' or 'clusters', is {label_kind!r}")

@@ -7,6 +7,8 @@ fixtures too, for tests that need a variant (another size, another seed).
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 import pytest
 
@@ -16,13 +18,16 @@ from pcseg.parts import BODY_PART_IDS
 SEED = 20261213
 
 
-def make_body_cloud(n: int = 600, seed: int = SEED, height: float = 1.75) -> np.ndarray:
+def make_body_cloud(
+    n: int = 600, seed: int = SEED, height: float = 1.75, arms: str = "t"
+) -> np.ndarray:
     """A crude standing person (Z up, metres, facing -Y): torso, head, two arms, two legs.
 
-    Points are sampled in the volume of capsule-like limbs, with a little
-    noise; the person's own left is +X. Good enough for anything that needs a
-    body-shaped, body-sized cloud (units and up-axis guesses, I/O round trips),
-    not for segmentation quality.
+    Points are sampled in the volume of capsule-like limbs; the person's own
+    left is +X. ``arms="t"`` is a T-pose (arms along X, about as wide as the
+    body is tall), ``arms="down"`` hangs them beside the torso. Good enough
+    for anything that needs a body-shaped, body-sized cloud (units and up-axis
+    guesses, I/O round trips), not for segmentation quality.
 
     Returns
     -------
@@ -30,12 +35,15 @@ def make_body_cloud(n: int = 600, seed: int = SEED, height: float = 1.75) -> np.
     """
     rng = np.random.default_rng(seed)
     s = height / 1.75
+    if arms not in ("t", "down"):
+        raise ValueError(f"arms should be 't' or 'down', is {arms!r}")
+    hand = (0.75, 0.0, 1.42) if arms == "t" else (0.24, 0.0, 0.80)  # the left hand
     # segment endpoints (metres at 1.75 m) and radii: torso, head, arms, legs
     segments = [
         ((0.0, 0.0, 0.95), (0.0, 0.0, 1.45), 0.15),  # torso
         ((0.0, 0.0, 1.55), (0.0, 0.0, 1.70), 0.09),  # head
-        ((0.20, 0.0, 1.42), (0.75, 0.0, 1.42), 0.05),  # left arm (T-pose)
-        ((-0.20, 0.0, 1.42), (-0.75, 0.0, 1.42), 0.05),  # right arm
+        ((0.20, 0.0, 1.42), hand, 0.05),  # left arm
+        ((-0.20, 0.0, 1.42), (-hand[0], hand[1], hand[2]), 0.05),  # right arm
         ((0.10, 0.0, 0.90), (0.12, 0.0, 0.03), 0.07),  # left leg
         ((-0.10, 0.0, 0.90), (-0.12, 0.0, 0.03), 0.07),  # right leg
     ]
@@ -46,7 +54,9 @@ def make_body_cloud(n: int = 600, seed: int = SEED, height: float = 1.75) -> np.
         idx = np.flatnonzero(which == k)
         t = rng.random(len(idx))[:, None]
         offset = rng.normal(size=(len(idx), 3))
-        offset *= r * rng.random((len(idx), 1)) ** (1 / 3) / np.linalg.norm(offset, axis=1, keepdims=True)
+        offset *= (
+            r * rng.random((len(idx), 1)) ** (1 / 3) / np.linalg.norm(offset, axis=1, keepdims=True)
+        )
         points[idx] = np.asarray(a) + t * (np.asarray(b) - np.asarray(a)) + offset
     return points * s
 
@@ -107,7 +117,7 @@ def mesh_scan(sphere_mesh: tuple[np.ndarray, np.ndarray]) -> Scan:
 
 @pytest.fixture(name="make_body_cloud")
 def _make_body_cloud_fixture():
-    """The :func:`make_body_cloud` factory (n, seed, height)."""
+    """The :func:`make_body_cloud` factory (n, seed, height, arms)."""
     return make_body_cloud
 
 
@@ -115,3 +125,28 @@ def _make_body_cloud_fixture():
 def _make_mesh_fixture():
     """The :func:`make_mesh` factory (resolution, radius)."""
     return make_mesh
+
+
+@pytest.fixture
+def run_cli(capfd):
+    """Run ``pcseg`` in-process: ``run_cli(["info", path]) -> (exit code, stdout, stderr)``.
+
+    Output is captured at the file-descriptor level (so C++ messages from
+    Open3D count too), and the root logger that ``main`` configures is put
+    back afterwards so later tests do not log into a closed stream.
+    """
+    from pcseg.cli.main import main
+
+    def run(argv: list[str]) -> tuple[int, str, str]:
+        root = logging.getLogger()
+        handlers, level = root.handlers[:], root.level
+        capfd.readouterr()
+        try:
+            code = main([str(a) for a in argv])
+        finally:
+            root.handlers[:] = handlers
+            root.setLevel(level)
+        out, err = capfd.readouterr()
+        return code, out, err
+
+    return run

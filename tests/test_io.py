@@ -30,7 +30,10 @@ def write_ply_by_hand(
     faces: list | None = None,
     text: bool = False,
 ) -> None:
-    """Write a PLY with plyfile: x y z of ``coord_dtype`` plus ``fields`` {name: (dtype, values)}."""
+    """Write a PLY with plyfile: x y z of ``coord_dtype``, plus ``fields`` {name: (dtype, values)}.
+
+    ``faces`` is a list of index sequences (any lengths: triangles, quads, ...).
+    """
     fields = fields or {}
     dtype = [(a, coord_dtype) for a in "xyz"] + [(k, t) for k, (t, _) in fields.items()]
     table = np.empty(len(points), dtype=dtype)
@@ -42,8 +45,14 @@ def write_ply_by_hand(
     if faces is not None:
         face_table = np.empty(len(faces), dtype=[("vertex_indices", object)])
         face_table["vertex_indices"] = [np.asarray(f, dtype=np.int32) for f in faces]
-        elements.append(PlyElement.describe(face_table, "face", len_types={"vertex_indices": "u1"},
-                                            val_types={"vertex_indices": "i4"}))
+        elements.append(
+            PlyElement.describe(
+                face_table,
+                "face",
+                len_types={"vertex_indices": "u1"},
+                val_types={"vertex_indices": "i4"},
+            )
+        )
     PlyData(elements, text=text).write(str(path))
 
 
@@ -72,8 +81,9 @@ def _ply_hand(path, pts, text, dtype):
 
 def _o3d_cloud_writer(ascii_, compressed=False):
     def write(path, pts):
-        assert o3d.io.write_point_cloud(str(path), o3d_cloud(pts), write_ascii=ascii_,
-                                        compressed=compressed)
+        assert o3d.io.write_point_cloud(
+            str(path), o3d_cloud(pts), write_ascii=ascii_, compressed=compressed
+        )
         # Open3D writes float32 (binary) or as few as 6 significant digits (ASCII PLY, OFF)
         return pts, 1e-5 if ascii_ else 1e-6
 
@@ -123,7 +133,9 @@ def test_cloud_round_trip(case, tmp_path, body_points):
 
 def test_obj_vertex_only_cloud(tmp_path, body_points):
     path = tmp_path / "cloud.obj"
-    path.write_text("# a point cloud\n" + "".join("v %.17g %.17g %.17g\n" % tuple(p) for p in body_points))
+    path.write_text(
+        "# a point cloud\n" + "".join("v %.17g %.17g %.17g\n" % tuple(p) for p in body_points)
+    )
     scan = io.read(path)
     np.testing.assert_array_equal(scan.points, body_points)
     assert scan.faces is None
@@ -132,7 +144,12 @@ def test_obj_vertex_only_cloud(tmp_path, body_points):
 def test_text_colours_are_read(tmp_path, body_points, rng):
     colors = rng.integers(0, 256, size=(len(body_points), 3))
     path = tmp_path / "coloured.xyz"
-    path.write_text("".join("%.17g %.17g %.17g %d %d %d\n" % (*p, *c) for p, c in zip(body_points, colors)))
+    path.write_text(
+        "".join(
+            "%.17g %.17g %.17g %d %d %d\n" % (*p, *c)
+            for p, c in zip(body_points, colors, strict=True)
+        )
+    )
     scan = io.read(path)
     np.testing.assert_array_equal(scan.points, body_points)
     np.testing.assert_array_equal(scan.colors, colors)
@@ -176,7 +193,10 @@ def test_mesh_round_trip(case, tmp_path, sphere_mesh):
 
 @pytest.mark.parametrize("ascii_", [False, True], ids=["binary", "ascii"])
 def test_stl_round_trip_same_geometry(ascii_, tmp_path, sphere_mesh):
-    """STL stores each triangle's corners, not shared vertices: compare triangles and vertex sets."""
+    """STL stores each triangle's corners, not shared vertices.
+
+    So compare the triangles' corner coordinates and the set of vertices.
+    """
     vertices, faces = sphere_mesh
     mesh = o3d_mesh(vertices, faces)
     mesh.compute_triangle_normals()
@@ -290,8 +310,10 @@ def test_float_label_with_fractions_is_refused(bad, tmp_path, body_points, body_
         io.read(path)
 
 
-@pytest.mark.parametrize("names", [("red", "green", "blue"), ("r", "g", "b"),
-                                   ("diffuse_red", "diffuse_green", "diffuse_blue")])
+@pytest.mark.parametrize(
+    "names",
+    [("red", "green", "blue"), ("r", "g", "b"), ("diffuse_red", "diffuse_green", "diffuse_blue")],
+)
 def test_uchar_colours(names, tmp_path, body_points, rng):
     colors = rng.integers(0, 256, size=(len(body_points), 3)).astype(np.uint8)
     fields = {n: ("u1", colors[:, i]) for i, n in enumerate(names)}
@@ -335,8 +357,14 @@ def test_pcd_colours_and_normals(tmp_path, body_points, rng):
 @pytest.mark.parametrize("text", [False, True], ids=["binary", "ascii"])
 @pytest.mark.parametrize("kind", ["parts", "clusters"])
 def test_write_labelled_round_trip(kind, text, tmp_path, body_scan, body_labels):
-    path = io.write_labelled(tmp_path / "out.ply", body_scan, body_labels, label_kind=kind,
-                             comments=["made by a test"], text=text)
+    path = io.write_labelled(
+        tmp_path / "out.ply",
+        body_scan,
+        body_labels,
+        label_kind=kind,
+        comments=["made by a test"],
+        text=text,
+    )
     back = io.read(path)
     np.testing.assert_array_equal(back.points, body_scan.points)  # float64, exact, same order
     np.testing.assert_array_equal(back.labels, body_labels)
@@ -364,7 +392,9 @@ def test_write_labelled_of_a_read_scan_keeps_the_input_order(tmp_path, body_poin
     np.testing.assert_array_equal(back.labels, body_labels)
 
 
-@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@settings(
+    max_examples=25, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
 @given(
     points=hnp.arrays(
         np.float64,
@@ -436,10 +466,15 @@ def _ply_write_that_dies(fraction: float, exc: BaseException):
 
 @pytest.mark.parametrize(
     "exc, expected",
-    [(OSError(errno.ENOSPC, "No space left on device"), WriteError), (KeyboardInterrupt(), KeyboardInterrupt)],
+    [
+        (OSError(errno.ENOSPC, "No space left on device"), WriteError),
+        (KeyboardInterrupt(), KeyboardInterrupt),
+    ],
     ids=["disk-full", "interrupt"],
 )
-def test_interrupted_write_leaves_target_untouched(exc, expected, tmp_path, monkeypatch, body_scan, body_labels):
+def test_interrupted_write_leaves_target_untouched(
+    exc, expected, tmp_path, monkeypatch, body_scan, body_labels
+):
     target = tmp_path / "out.ply"
     target.write_bytes(b"the previous result")
     monkeypatch.setattr(PlyData, "write", _ply_write_that_dies(0.5, exc))
@@ -450,7 +485,9 @@ def test_interrupted_write_leaves_target_untouched(exc, expected, tmp_path, monk
 
 
 def test_interrupted_first_write_leaves_no_file(tmp_path, monkeypatch, body_scan, body_labels):
-    monkeypatch.setattr(PlyData, "write", _ply_write_that_dies(0.3, OSError(errno.EIO, "I/O error")))
+    monkeypatch.setattr(
+        PlyData, "write", _ply_write_that_dies(0.3, OSError(errno.EIO, "I/O error"))
+    )
     with pytest.raises(WriteError, match="cannot write"):
         io.write_labelled(tmp_path / "out.ply", body_scan, body_labels)
     assert leftovers(tmp_path, set()) == []
@@ -486,7 +523,7 @@ def test_atomic_path_needs_an_existing_folder(tmp_path):
             pass
 
 
-# --------------------------------------------------------------------------- never overwrite the input
+# ------------------------------------------------------------------- never overwrite the input
 
 
 def test_check_output_path_refuses_the_input(tmp_path, monkeypatch):
@@ -511,7 +548,7 @@ def test_check_output_path_refuses_folders(tmp_path):
         io.check_output_path(tmp_path / "nope" / "out.ply", [])
 
 
-# --------------------------------------------------------------------------- bad inputs (read level)
+# ------------------------------------------------------------------- bad inputs (read level)
 
 
 def _truncated_binary_ply(path: Path, body_points) -> None:
@@ -543,12 +580,16 @@ BAD_FILES = {
     "truncated-binary-ply": ("x.ply", _truncated_binary_ply, "early end-of-file"),
     "ply-without-xyz": (
         "x.ply",
-        lambda p, _: PlyData([PlyElement.describe(np.zeros(3, dtype=[("a", "f4")]), "vertex")]).write(str(p)),
+        lambda p, _: PlyData(
+            [PlyElement.describe(np.zeros(3, dtype=[("a", "f4")]), "vertex")]
+        ).write(str(p)),
         "lack x, y, z",
     ),
     "ply-without-vertices": (
         "x.ply",
-        lambda p, _: PlyData([PlyElement.describe(np.zeros(3, dtype=[("x", "f4")]), "point")]).write(str(p)),
+        lambda p, _: PlyData(
+            [PlyElement.describe(np.zeros(3, dtype=[("x", "f4")]), "point")]
+        ).write(str(p)),
         "no 'vertex' element",
     ),
     "ply-face-out-of-range": (
@@ -556,21 +597,43 @@ BAD_FILES = {
         lambda p, pts: write_ply_by_hand(p, pts[:3], faces=[[0, 1, 3]]),
         "vertex that does not exist",
     ),
-    "garbage-ply": ("x.ply", lambda p, _: p.write_bytes(b"\x00\x01garbage" * 40), "not a readable PLY"),
-    "garbage-pcd": ("x.pcd", lambda p, _: p.write_text("hello\nthis is not a point cloud\n"), "not a PCD"),
+    "garbage-ply": (
+        "x.ply",
+        lambda p, _: p.write_bytes(b"\x00\x01garbage" * 40),
+        "not a readable PLY",
+    ),
+    "garbage-pcd": (
+        "x.pcd",
+        lambda p, _: p.write_text("hello\nthis is not a point cloud\n"),
+        "not a PCD",
+    ),
     "truncated-ascii-pcd": ("x.pcd", _truncated_ascii_pcd, "truncated PCD"),
     "truncated-binary-pcd": ("x.pcd", _truncated_binary_pcd, "truncated PCD"),
     "truncated-off": ("x.off", _truncated_off, "truncated OFF"),
     "off-bad-header": ("x.off", lambda p, _: p.write_text("OFF\nthree one zero\n"), "OFF header"),
     "garbage-stl": ("x.stl", lambda p, _: p.write_bytes(b"solid nothing here"), "holds no points"),
-    "xyz-text-line": ("x.xyz", lambda p, _: p.write_text("1 2 3\n4 5 6\n\nhello world\n7 8 9\n"), "line 4"),
+    "xyz-text-line": (
+        "x.xyz",
+        lambda p, _: p.write_text("1 2 3\n4 5 6\n\nhello world\n7 8 9\n"),
+        "line 4",
+    ),
     "xyz-two-columns": ("x.xyz", lambda p, _: p.write_text("1 2 3\n4 5\n"), "line 2"),
     "xyz-binary": ("x.xyz", lambda p, _: p.write_bytes(bytes(range(256))), "binary content"),
     "obj-bad-vertex": ("x.obj", lambda p, _: p.write_text("v 1 2 3\nv 1 two 3\n"), "line 2"),
-    "obj-short-vertex": ("x.obj", lambda p, _: p.write_text("v 1 2 3\nv 1 2\n"), "fewer than three"),
-    "obj-index-zero": ("x.obj", lambda p, _: p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"), "line 4"),
+    "obj-short-vertex": (
+        "x.obj",
+        lambda p, _: p.write_text("v 1 2 3\nv 1 2\n"),
+        "fewer than three",
+    ),
+    "obj-index-zero": (
+        "x.obj",
+        lambda p, _: p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 0 1 2\n"),
+        "line 4",
+    ),
     "obj-face-out-of-range": (
-        "x.obj", lambda p, _: p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"), "does not exist"
+        "x.obj",
+        lambda p, _: p.write_text("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n"),
+        "does not exist",
     ),
 }
 
@@ -588,14 +651,20 @@ def test_corrupt_files_are_refused(case, tmp_path, body_points):
 @pytest.mark.parametrize(
     "name, content",
     [
-        ("e.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
-                  "property float z\nend_header\n"),
+        (
+            "e.ply",
+            "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\n"
+            "property float z\nend_header\n",
+        ),
         ("e.obj", "# no vertices\no nothing\n"),
         ("e.xyz", "\n  \n# only a comment\n"),
         ("e.pts", "0\n"),
         ("e.off", "OFF\n0 0 0\n"),
-        ("e.pcd", "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\n"
-                  "POINTS 0\nDATA ascii\n"),
+        (
+            "e.pcd",
+            "VERSION 0.7\nFIELDS x y z\nSIZE 4 4 4\nTYPE F F F\nCOUNT 1 1 1\nWIDTH 0\nHEIGHT 1\n"
+            "POINTS 0\nDATA ascii\n",
+        ),
     ],
 )
 def test_files_without_points_are_refused(name, content, tmp_path):
@@ -606,8 +675,13 @@ def test_files_without_points_are_refused(name, content, tmp_path):
 
 @pytest.mark.parametrize(
     "name, match",
-    [("missing.ply", "no such file"), ("empty.xyz", "empty"), ("scan.las", "unknown format '.las'"),
-     ("noext", "unknown format"), ("folder.ply", "directory")],
+    [
+        ("missing.ply", "no such file"),
+        ("empty.xyz", "empty"),
+        ("scan.las", "unknown format '.las'"),
+        ("noext", "unknown format"),
+        ("folder.ply", "directory"),
+    ],
 )
 def test_unreadable_paths(name, match, tmp_path):
     (tmp_path / "empty.xyz").touch()
@@ -628,8 +702,12 @@ def _landmarks(rng, keys=LANDMARK_KEYS) -> dict[str, np.ndarray]:
 def test_landmarks_round_trip(tmp_path, rng):
     marks = _landmarks(rng)
     conf = {k: float(i) / 13 for i, k in enumerate(LANDMARK_KEYS)}
-    path = io.write_landmarks(tmp_path / "l.json", marks, confidence=conf,
-                              extra={"candidates": [[1.0, 2.0, 3.0]], "meta": {"t": [1, 2]}})
+    path = io.write_landmarks(
+        tmp_path / "l.json",
+        marks,
+        confidence=conf,
+        extra={"candidates": [[1.0, 2.0, 3.0]], "meta": {"t": [1, 2]}},
+    )
     payload = json.loads(path.read_text())
     assert list(payload)[:13] == list(LANDMARK_KEYS)
     assert payload["fp1"]["name"] == "left_hand" and payload["fp13"]["name"] == "neck"
@@ -648,8 +726,13 @@ def test_landmark_subset_round_trip(tmp_path, rng):
 
 
 def test_landmarks_by_name_and_bare_lists(tmp_path):
-    payload = {"left_hand": {"xyz": [1, 2, 3]}, "neck": [4, 5, 6], "fp12": {"name": "waist_line",
-               "xyz": [7, 8, 9]}, "candidates": [[0, 0, 0]], "note": "hello"}
+    payload = {
+        "left_hand": {"xyz": [1, 2, 3]},
+        "neck": [4, 5, 6],
+        "fp12": {"name": "waist_line", "xyz": [7, 8, 9]},
+        "candidates": [[0, 0, 0]],
+        "note": "hello",
+    }
     (tmp_path / "l.json").write_text(json.dumps(payload))
     back = io.read_landmarks(tmp_path / "l.json")
     assert set(back) == {"fp1", "fp12", "fp13"}
