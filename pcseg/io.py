@@ -130,7 +130,10 @@ def read(path: str | os.PathLike) -> Scan:
         )
     if path.stat().st_size == 0:
         raise ReadError(f"{path}: the file is empty")
-    scan = readers[suffix](path)
+    try:
+        scan = readers[suffix](path)
+    except OSError as exc:  # e.g. permission denied
+        raise ReadError(f"{path}: cannot read ({exc.strerror or exc})") from None
     scan.path = path
     if scan.n_points == 0:
         raise ReadError(f"{path}: holds no points (empty or corrupt {suffix[1:].upper()} file)")
@@ -367,7 +370,7 @@ def _read_text_cloud(path: Path) -> Scan:
     except UnicodeDecodeError:
         raise ReadError(f"{path}: not a text point file (binary content)") from None
     lines = text.splitlines()
-    delimiter = "," if "," in "".join(lines[:20]) else None
+    delimiter = _sniff_delimiter(lines[:20])
     start = 0
     while start < len(lines) and start < 20 and _numbers_in(lines[start], delimiter) < 3:
         start += 1
@@ -407,6 +410,14 @@ def _read_text_cloud(path: Path) -> Scan:
     return scan
 
 
+def _sniff_delimiter(lines: list[str]) -> str | None:
+    """Comma if the first line of numbers uses commas (a header's commas do not count)."""
+    for line in lines:
+        if _numbers_in(line.replace(",", " "), None) >= 3:
+            return "," if "," in line else None
+    return None
+
+
 def _numbers_in(line: str, delimiter: str | None) -> int:
     parts = line.split(delimiter) if delimiter else line.split()
     count = 0
@@ -426,13 +437,14 @@ def _read_obj(path: Path) -> Scan:
     try:
         with open(path, "r", encoding="utf-8", errors="replace") as fh:
             for lineno, line in enumerate(fh, 1):  # noqa: B007 (named in the error)
-                if line.startswith("v "):
-                    values = line.split()[1:]
+                tokens = line.split()  # any whitespace: some exporters use tabs
+                if tokens and tokens[0] == "v":
+                    values = tokens[1:]
                     vertices.append([float(v) for v in values[:3]])
                     if len(values) >= 6:
                         colors.append([float(v) for v in values[3:6]])
-                elif line.startswith("f "):
-                    idx = [int(tok.split("/")[0]) for tok in line.split()[1:]]
+                elif tokens and tokens[0] == "f":
+                    idx = [int(tok.split("/")[0]) for tok in tokens[1:]]
                     if 0 in idx:
                         raise ValueError("OBJ indices start at 1")
                     polygons.append([i - 1 if i > 0 else len(vertices) + i for i in idx])

@@ -115,6 +115,8 @@ CLOUD_CASES = {
     "xyz-by-hand": (".xyz", _text_by_hand("%.17g")),
     "txt-commas-header": (".txt", _text_by_hand("%.17g", ",", header="x,y,z")),
     "txt-tabs": (".txt", _text_by_hand("%.17g", "\t")),
+    "xyz-comma-in-comment": (".xyz", _text_by_hand("%.17g", header="# scanned 2026-12-13, 10:00")),
+    "upper-case-suffix": (".PLY", lambda p, x: _ply_hand(p, x, False, "f8")),
     "pts-count-line": (".pts", lambda p, x: _text_by_hand("%.17g", header=str(len(x)))(p, x)),
 }
 
@@ -139,6 +141,16 @@ def test_obj_vertex_only_cloud(tmp_path, body_points):
     scan = io.read(path)
     np.testing.assert_array_equal(scan.points, body_points)
     assert scan.faces is None
+
+
+def test_obj_with_tabs_and_indented_lines(tmp_path, sphere_mesh):
+    vertices, faces = sphere_mesh
+    lines = ["v\t%.17g\t%.17g\t%.17g" % tuple(v) for v in vertices]
+    lines += ["  f %d %d %d" % tuple(f + 1) for f in faces]
+    (tmp_path / "tabs.obj").write_text("\n".join(lines) + "\n")
+    scan = io.read(tmp_path / "tabs.obj")
+    np.testing.assert_array_equal(scan.points, vertices)
+    np.testing.assert_array_equal(scan.faces, faces)
 
 
 def test_text_colours_are_read(tmp_path, body_points, rng):

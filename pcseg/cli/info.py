@@ -14,6 +14,9 @@ from ..frame import guess_units, guess_up_axis, robust_extent
 from ..parts import PART_NAMES
 
 
+_NO_UNITS = "unknown (body size implausible in m, cm, mm)"
+
+
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("file", help="a scan: PLY, PCD, XYZ/PTS/TXT, OBJ, STL or OFF")
     parser.add_argument("--json", action="store_true", help="print the description as JSON")
@@ -41,7 +44,7 @@ def describe(scan: io.Scan) -> dict:
     if scan.labels is not None:
         ids, counts = np.unique(scan.labels, return_counts=True)
         summary["label_kind"] = scan.label_kind
-        summary["labels"] = {int(i): int(c) for i, c in zip(ids, counts)}
+        summary["labels"] = {int(i): int(c) for i, c in zip(ids, counts, strict=True)}
     return summary
 
 
@@ -61,7 +64,7 @@ def run(args: argparse.Namespace) -> int:
         f"bbox min      {fmt(summary['bbox_min'])}",
         f"bbox max      {fmt(summary['bbox_max'])}",
         f"extent        {fmt(summary['extent'])}",
-        f"units (guess) {summary['guessed_units'] or 'unknown (body size implausible in m, cm, mm)'}",
+        f"units (guess) {summary['guessed_units'] or _NO_UNITS}",
         f"up (guess)    {summary['guessed_up_axis']}",
     ]
     if "labels" in summary:
