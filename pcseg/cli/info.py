@@ -13,7 +13,6 @@ from ..checks import finite_point_mask
 from ..frame import guess_units, guess_up_axis, robust_extent
 from ..parts import PART_NAMES
 
-
 _NO_UNITS = "unknown (body size implausible in m, cm, mm)"
 
 
