@@ -268,6 +268,27 @@ def test_polygons_are_fan_triangulated(fmt, tmp_path):
     np.testing.assert_array_equal(scan.faces, QUAD_MESH_TRIANGLES)
 
 
+def test_off_with_counts_on_the_keyword_line(tmp_path):
+    text = "OFF 4 2 0 # counts here\n0 0 0\n1 0 0\n1 1 0\n0 1 0\n3 0 1 2\n3 0 2 3 255 0 0\n"
+    (tmp_path / "one.off").write_text(text)
+    scan = io.read(tmp_path / "one.off")
+    np.testing.assert_array_equal(scan.points, QUAD_MESH_VERTICES[:4])
+    np.testing.assert_array_equal(scan.faces, [[0, 1, 2], [0, 2, 3]])
+
+
+def test_big_endian_binary_ply(tmp_path, body_points, body_labels):
+    table = np.empty(
+        len(body_points), dtype=[("x", ">f8"), ("y", ">f8"), ("z", ">f8"), ("label", ">u2")]
+    )
+    table["x"], table["y"], table["z"] = body_points.T
+    table["label"] = body_labels
+    PlyData([PlyElement.describe(table, "vertex")], byte_order=">").write(str(tmp_path / "be.ply"))
+    assert b"binary_big_endian" in (tmp_path / "be.ply").read_bytes()[:100]
+    scan = io.read(tmp_path / "be.ply")
+    np.testing.assert_array_equal(scan.points, body_points)
+    np.testing.assert_array_equal(scan.labels, body_labels)
+
+
 def test_all_quad_ply_mesh(tmp_path):
     write_ply_by_hand(tmp_path / "q.ply", QUAD_MESH_VERTICES[:4], faces=[[0, 1, 2, 3]])
     np.testing.assert_array_equal(io.read(tmp_path / "q.ply").faces, [[0, 1, 2], [0, 2, 3]])
@@ -384,6 +405,29 @@ def test_write_labelled_round_trip(kind, text, tmp_path, body_scan, body_labels)
     assert back.label_kind == kind
     assert "made by a test" in back.comments
     assert back.faces is None
+
+
+@pytest.mark.parametrize("text", [False, True], ids=["binary", "ascii"])
+def test_write_labelled_keeps_nonfinite_points(text, tmp_path, body_points, body_labels):
+    """One label per input point, always: NaN/inf points are written as they came."""
+    points = body_points.copy()
+    points[[4, 8, 15], [0, 1, 2]] = [np.nan, np.inf, -np.inf]
+    path = io.write_labelled(tmp_path / "n.ply", io.Scan(points=points), body_labels, text=text)
+    back = io.read(path)
+    np.testing.assert_array_equal(back.points, points)  # NaN compares equal here
+    np.testing.assert_array_equal(back.labels, body_labels)
+
+
+@pytest.mark.parametrize("ascii_", [False, True], ids=["binary", "ascii"])
+def test_pcd_keeps_nan_rows_in_place(ascii_, tmp_path, body_points):
+    points = body_points.copy()
+    points[[10, 11, 300]] = np.nan  # an organised scan's invalid returns
+    assert o3d.io.write_point_cloud(str(tmp_path / "n.pcd"), o3d_cloud(points), write_ascii=ascii_)
+    back = io.read(tmp_path / "n.pcd")
+    assert back.n_points == len(points)
+    np.testing.assert_array_equal(
+        np.flatnonzero(~np.isfinite(back.points).all(axis=1)), [10, 11, 300]
+    )
 
 
 def test_write_labelled_keeps_mesh_faces(tmp_path, mesh_scan):
