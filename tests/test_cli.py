@@ -44,9 +44,25 @@ def test_every_subcommand_has_help(command, capsys):
     assert out.startswith(f"usage: pcseg {command}") and "--debug" in out
 
 
-def test_debug_shows_the_error_instead(tmp_path):
+@pytest.mark.parametrize("where", ["before", "after"])
+def test_debug_shows_the_error_instead(where, tmp_path):
+    argv = ["info", str(tmp_path / "missing.ply")]
+    argv.insert(0 if where == "before" else 1, "--debug")
     with pytest.raises(ReadError, match="no such file"):
-        main(["info", "--debug", str(tmp_path / "missing.ply")])
+        main(argv)
+
+
+@pytest.mark.parametrize(
+    "argv", [["-qq", "info", "F"], ["info", "-qq", "F"], ["--quiet", "-q", "info", "F"]]
+)
+def test_log_options_before_or_after_the_subcommand(argv, tmp_path, body_points, run_cli):
+    """rasterio-style ``pcseg -q info F`` as well as ``pcseg info -q F``."""
+    path = tmp_path / "few.ply"
+    _with_nan(4)(path, body_points)
+    code, _, err = run_cli(["info", path])
+    assert code == 0 and "dropping 4 of 600" in err  # the warning shows by default
+    code, out, err = run_cli([str(path) if a == "F" else a for a in argv])
+    assert code == 0 and err == "" and "points        600" in out
 
 
 # --------------------------------------------------------------------------- named bad inputs

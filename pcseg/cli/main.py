@@ -34,10 +34,10 @@ def build_parser() -> argparse.ArgumentParser:
         description="Semantic segmentation of human body scans (heat kernel + geodesic distance).",
     )
     parser.add_argument("--version", action="version", version=f"pcseg {__version__}")
+    _add_common(parser, lambda value: value)
+    # the same options after the subcommand; SUPPRESS keeps them from resetting ones given before it
     common = argparse.ArgumentParser(add_help=False)
-    common.add_argument("-v", "--verbose", action="count", default=0, help="more log output")
-    common.add_argument("-q", "--quiet", action="count", default=0, help="less log output")
-    common.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    _add_common(common, lambda _: argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module_name, help_text) in SUBCOMMANDS.items():
         module = importlib.import_module(f"{__package__}.{module_name}")
@@ -45,6 +45,17 @@ def build_parser() -> argparse.ArgumentParser:
         module.add_args(sp)
         sp.set_defaults(_run=module.run)
     return parser
+
+
+def _add_common(parser: argparse.ArgumentParser, default) -> None:
+    """``-v``, ``-q``, ``--debug``: accepted both before and after the subcommand."""
+    parser.add_argument(
+        "-v", "--verbose", action="count", default=default(0), help="more log output"
+    )
+    parser.add_argument("-q", "--quiet", action="count", default=default(0), help="less log output")
+    parser.add_argument(
+        "--debug", action="store_true", default=default(False), help="show tracebacks of errors"
+    )
 
 
 def _configure_logging(verbose: int, quiet: int) -> None:
