@@ -178,7 +178,9 @@ def _read_ply(path: Path) -> Scan:
             if np.issubdtype(cols.dtype, np.floating):
                 cols = np.round(cols * 255.0 if cols.max(initial=0) <= 1.0 else cols)
                 cols = np.clip(cols, 0, 255)
-            scan.colors = cols.astype(np.uint8)
+            elif cols.max(initial=0) > 255:  # 16-bit colours (e.g. PDAL from LAS): rescale
+                cols = np.round(np.clip(cols, 0, 65535) * (255.0 / 65535.0))
+            scan.colors = np.clip(cols, 0, 255).astype(np.uint8)
             break
     if "label" in props:
         labels = vertex["label"]

@@ -356,6 +356,15 @@ def test_uchar_colours(names, tmp_path, body_points, rng):
     np.testing.assert_array_equal(scan.colors, colors)
 
 
+def test_ushort_colours_are_rescaled_not_wrapped(tmp_path, body_points, rng):
+    colors8 = rng.integers(0, 256, size=(len(body_points), 3))
+    colors8[0] = (255, 0, 128)
+    colors16 = colors8 * 257  # 255 -> 65535, as 16-bit writers scale
+    fields = {n: ("u2", colors16[:, i]) for i, n in enumerate(("red", "green", "blue"))}
+    write_ply_by_hand(tmp_path / "c16.ply", body_points, fields=fields)
+    np.testing.assert_array_equal(io.read(tmp_path / "c16.ply").colors, colors8)
+
+
 @pytest.mark.parametrize("float_type", ["f4", "f8"])
 def test_float_colours_become_uchar(float_type, tmp_path, body_points, rng):
     colors = rng.integers(0, 256, size=(len(body_points), 3))
