@@ -1,0 +1,217 @@
+"""Geodesic hierarchical peeling (the paper's §5.2, equation 14).
+
+Parts are cut one after another, in the order of Table 2, from what remains of
+the body. Part ``p``, bounded by landmarks ``a`` (distal) and ``b``
+(proximal), is
+
+    PS_p = { f in remaining : geod(f, a) < geod(a, b) }          (eq. 14)
+
+with geodesics measured inside the remaining body, so that a part already
+taken (a hand held in the other hand) cannot carry distances across. Joint
+landmarks (elbow, knee, waist, neck) sit inside the body; they are represented
+on the surface by their *anchor ring*, the surface points nearest to them, and
+a geodesic to a joint is a geodesic to its ring. The head is what remains once
+the upper torso is cut; the upper torso is cut as "not within the head's own
+ball", the same equation anchored at the top of the head and the neck. One
+guard goes beyond the paper: a part that starts at a hand or foot keeps to that
+tip's geodesic Voronoi cell, so hands held together do not trade arms.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse import csgraph
+from scipy.spatial import cKDTree
+
+from .parts import BACKGROUND, PART_BOUNDING_LANDMARKS
+
+__all__ = ["anchor_ring", "peel", "peel_parts", "split_head", "fill_unlabelled", "LIMB_AND_TORSO_ORDER"]
+
+#: parts cut by eq. 14 before the head/upper-torso split, in Table 2 order.
+LIMB_AND_TORSO_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 9)
+
+#: the landmarks at the tips of the limbs.
+TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
+
+
+def anchor_ring(points: np.ndarray, centre: np.ndarray, tree: cKDTree | None = None,
+                width: float = 0.25) -> np.ndarray:
+    """The surface points nearest to a (possibly interior) landmark.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+        Surface points.
+    centre : (3,) float
+        The landmark.
+    tree : cKDTree, optional
+        A tree of ``points``, to reuse.
+    width : float
+        Points up to ``(1 + width)`` times the nearest distance are in the ring.
+
+    Returns
+    -------
+    ring : (r,) int
+        Indices into ``points``; a single index for a landmark on the surface.
+    """
+    tree = tree or cKDTree(points)
+    nearest, _ = tree.query(centre, k=1)
+    ring = tree.query_ball_point(centre, r=nearest * (1.0 + width) + 1e-9)
+    return np.asarray(sorted(ring), dtype=np.int64)
+
+
+def _subgraph_distances(graph: sparse.csr_matrix, alive: np.ndarray, sources: np.ndarray) -> np.ndarray:
+    """Geodesic distance from the nearest of ``sources`` within the ``alive`` nodes; (w,) float."""
+    sub_nodes = np.flatnonzero(alive)
+    local = -np.ones(len(alive), dtype=np.int64)
+    local[sub_nodes] = np.arange(len(sub_nodes))
+    src = local[sources]
+    src = src[src >= 0]
+    out = np.full(len(alive), np.inf)
+    if len(src) == 0:
+        return out
+    sub = graph[sub_nodes][:, sub_nodes]
+    out[sub_nodes] = csgraph.dijkstra(sub, directed=False, indices=src, min_only=True)
+    return out
+
+
+def peel_parts(
+    graph: sparse.csr_matrix,
+    rings: dict[str, np.ndarray],
+    parts: tuple[int, ...],
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    head_top: np.ndarray | None = None,
+) -> None:
+    """Cut ``parts`` in order with equation 14, updating ``labels`` and ``remaining`` in place.
+
+    Parameters
+    ----------
+    graph : (w, w) sparse matrix
+        Surface graph with edge lengths.
+    rings : dict of str to (r,) int
+        Landmark key (``fp1`` ... ``fp13``) to its anchor ring (node indices).
+    parts : tuple of int
+        Part ids to cut, in order (each bounded as in Table 2).
+    labels : (w,) int
+        Labels so far; the cut parts are written into it.
+    remaining : (w,) bool
+        Nodes not yet labelled; the cut parts are removed from it.
+    head_top : (h,) int, optional
+        Nodes at the top of the head, the fifth tip.
+
+    A part that starts at a tip (hand or foot) takes only points nearer that
+    tip than any other tip (its geodesic Voronoi cell): when two tips touch,
+    eq. 14's ball around one would otherwise swallow the other limb.
+    """
+    tips = [rings[k] for k in TIP_KEYS if k in rings] + ([head_top] if head_top is not None else [])
+    for part in parts:
+        distal, proximal = PART_BOUNDING_LANDMARKS[part]
+        d = _subgraph_distances(graph, remaining, rings[distal])
+        reach = d[rings[proximal]]
+        reach = reach[np.isfinite(reach)]
+        if len(reach) == 0:
+            continue  # the proximal landmark is cut off: nothing sensible to take
+        take = remaining & (d < float(np.median(reach)))
+        if distal in TIP_KEYS:
+            # a contact (hands held) must not hand the other limb to this one:
+            # keep the tip's own geodesic Voronoi cell among all tips
+            for other in tips:
+                if other is rings[distal]:
+                    continue
+                take &= d <= _subgraph_distances(graph, remaining, other)
+        labels[take] = part
+        remaining &= ~take
+
+
+def split_head(
+    graph: sparse.csr_matrix,
+    rings: dict[str, np.ndarray],
+    head_top: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+) -> None:
+    """Cut the upper torso (10) and leave the head (11) as the remainder, in place.
+
+    The head's ball is equation 14 anchored at the top of the head with the
+    neck as its bound; everything else that remains and is connected to the
+    waist is upper torso, and the rest is head.
+    """
+    d_head = _subgraph_distances(graph, remaining, head_top)
+    reach = d_head[rings["fp13"]]
+    reach = reach[np.isfinite(reach)]
+    radius = float(np.median(reach)) if len(reach) else np.inf
+    head = remaining & (d_head < radius)
+    to_waist = _subgraph_distances(graph, remaining & ~head, rings["fp12"])
+    upper = remaining & ~head & np.isfinite(to_waist)
+    labels[upper] = 10
+    remaining &= ~upper
+    head_side = remaining & np.isfinite(d_head)
+    labels[head_side] = 11
+    remaining &= ~head_side
+
+
+def peel(
+    graph: sparse.csr_matrix,
+    rings: dict[str, np.ndarray],
+    head_top: np.ndarray,
+    alive: np.ndarray | None = None,
+) -> np.ndarray:
+    """Label working points part by part with equation 14, in Table 2 order.
+
+    Parameters
+    ----------
+    graph : (w, w) sparse matrix
+        Surface graph with edge lengths.
+    rings : dict of str to (r,) int
+        Landmark key (``fp1`` ... ``fp13``) to its anchor ring (node indices).
+    head_top : (h,) int
+        Nodes at the top of the head (the head's extremity).
+    alive : (w,) bool, optional
+        Body nodes to label (default all).
+
+    Returns
+    -------
+    labels : (w,) int64
+        Part id 1..11 for every alive node reached, 0 for nodes the peeling
+        could not reach (see :func:`fill_unlabelled`) and for dead nodes.
+    """
+    n = graph.shape[0]
+    remaining = np.ones(n, dtype=bool) if alive is None else alive.copy()
+    labels = np.full(n, BACKGROUND, dtype=np.int64)
+    peel_parts(graph, rings, LIMB_AND_TORSO_ORDER, labels, remaining, head_top)
+    split_head(graph, rings, head_top, labels, remaining)
+    return labels
+
+
+def fill_unlabelled(points: np.ndarray, labels: np.ndarray, alive: np.ndarray | None = None,
+                    k: int = 5) -> np.ndarray:
+    """Give every alive point left at 0 the majority label of its nearest labelled points.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        0 where unlabelled.
+    alive : (w,) bool, optional
+        Points that must end with a body label (default all).
+    k : int
+        Labelled neighbours consulted.
+
+    Returns
+    -------
+    labels : (w,) int64
+        A copy with the holes filled.
+    """
+    labels = np.asarray(labels, dtype=np.int64).copy()
+    alive = np.ones(len(points), dtype=bool) if alive is None else alive
+    known = labels != BACKGROUND
+    todo = alive & ~known
+    if not todo.any() or not known.any():
+        return labels
+    k = min(k, int(known.sum()))
+    _, idx = cKDTree(points[known]).query(points[todo], k=k)
+    votes = labels[known][np.atleast_2d(idx.T).T.reshape(int(todo.sum()), k)]
+    labels[todo] = [np.bincount(v).argmax() for v in votes]
+    return labels

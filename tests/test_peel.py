@@ -1,0 +1,132 @@
+"""Geodesic peeling (eq. 14) on a hand-built stick figure with known answers."""
+
+import numpy as np
+import pytest
+from scipy import sparse
+
+from pcseg.peel import anchor_ring, fill_unlabelled, peel
+
+STEP = 0.01
+
+
+def stick_figure():
+    """Polylines of nodes 1 cm apart: spine + head, shoulders + arms, hips + legs.
+
+    Returns points (w, 3), a chain graph, landmark nodes, head top node and the
+    expected part of every node.
+    """
+    pts, expected, edges = [], [], []
+    index = {}
+
+    def node(xyz, part):
+        key = tuple(np.round(xyz, 4))
+        if key in index:
+            return index[key]
+        index[key] = len(pts)
+        pts.append(np.asarray(xyz, float))
+        expected.append(part)
+        return index[key]
+
+    def chain(a, b, part_of):
+        a, b = np.asarray(a, float), np.asarray(b, float)
+        n = int(round(np.linalg.norm(b - a) / STEP))
+        prev = None
+        for i in range(n + 1):
+            xyz = a + (b - a) * i / n
+            cur = node(xyz, part_of(xyz))
+            if prev is not None:
+                edges.append((prev, cur))
+            prev = cur
+
+    z_sh = 1.40
+    # spine from the perineum (z 0.9) up to the top of the head (1.75)
+    chain((0, 0, 0.9), (0, 0, 1.75),
+          lambda p: 9 if p[2] < 1.1 - 1e-9 else (10 if p[2] <= 1.45 + 1e-9 else 11))
+    for sx, lower, upper in ((1, 1, 2), (-1, 3, 4)):
+        chain((0, 0, z_sh), (0.2 * sx, 0, z_sh), lambda p: 10)  # shoulder girdle
+        chain((0.2 * sx, 0, z_sh), (0.9 * sx, 0, z_sh),
+              lambda p, lo=lower, up=upper: 10 if abs(p[0]) <= 0.2 + 1e-9 else (
+                  up if abs(p[0]) <= 0.55 + 1e-9 else lo))
+    for sx, lower, thigh in ((1, 5, 6), (-1, 7, 8)):
+        chain((0, 0, 0.9), (0.1 * sx, 0, 0.9), lambda p, t=thigh: 9 if abs(p[0]) < 1e-9 else t)
+        chain((0.1 * sx, 0, 0.9), (0.1 * sx, 0, 0.0),
+              lambda p, lo=lower, t=thigh: t if p[2] >= 0.45 - 1e-9 else lo)
+    points = np.array(pts)
+    e = np.array(edges)
+    w = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
+    graph = sparse.coo_matrix((w, (e[:, 0], e[:, 1])), shape=(len(points),) * 2).tocsr()
+    graph = graph.maximum(graph.T).tocsr()
+    at = lambda xyz: index[tuple(np.round(np.asarray(xyz, float), 4))]  # noqa: E731
+    landmarks = {
+        "fp1": (0.9, 0, z_sh), "fp2": (0.55, 0, z_sh), "fp3": (0.2, 0, z_sh),
+        "fp4": (-0.9, 0, z_sh), "fp5": (-0.55, 0, z_sh), "fp6": (-0.2, 0, z_sh),
+        "fp7": (0.1, 0, 0.0), "fp8": (0.1, 0, 0.45), "fp9": (-0.1, 0, 0.0),
+        "fp10": (-0.1, 0, 0.45), "fp11": (0, 0, 0.9), "fp12": (0, 0, 1.1), "fp13": (0, 0, 1.45),
+    }
+    rings = {k: np.array([at(v)]) for k, v in landmarks.items()}
+    return points, graph, rings, np.array([at((0, 0, 1.75))]), np.array(expected)
+
+
+def test_peeling_follows_table_2_on_a_stick_figure():
+    points, graph, rings, head_top, expected = stick_figure()
+    labels = peel(graph, rings, head_top)
+    # boundary nodes sit exactly at eq. 14's radius: the strict '<' leaves them
+    # to the next part in the order, which is the part named second in Table 2
+    mismatch = np.flatnonzero(labels != expected)
+    landmark_nodes = {int(r[0]) for r in rings.values()}
+    assert set(mismatch.tolist()) <= landmark_nodes
+    assert np.all(labels > 0), "every body node gets exactly one part"
+    assert set(np.unique(labels)) == set(range(1, 12))
+
+
+def test_order_matters_the_lower_arm_is_cut_first():
+    points, graph, rings, head_top, _ = stick_figure()
+    labels = peel(graph, rings, head_top)
+    hand, elbow = rings["fp1"][0], rings["fp2"][0]
+    assert labels[hand] == 1
+    # the elbow node is at exactly geod(fp1, fp2): not in part 1, so in part 2
+    assert labels[elbow] == 2
+
+
+def test_dead_nodes_stay_background():
+    points, graph, rings, head_top, expected = stick_figure()
+    alive = np.ones(len(points), bool)
+    alive[::7] = False
+    labels = peel(graph, rings, head_top, alive=alive)
+    assert np.all(labels[~alive] == 0)
+
+
+def test_a_peeled_part_cannot_carry_distances_across():
+    """Join the two hands (hands held together): the right arm must not be eaten by part 1."""
+    points, graph, rings, head_top, expected = stick_figure()
+    g = graph.tolil()
+    a, b = rings["fp1"][0], rings["fp4"][0]
+    g[a, b] = g[b, a] = 0.01  # in contact
+    labels = peel(g.tocsr(), rings, head_top)
+    right_arm = np.flatnonzero(np.isin(expected, (3, 4)))
+    assert np.count_nonzero(labels[right_arm] == 1) <= 1  # only the contact node can go
+    assert np.mean(labels[right_arm] == expected[right_arm]) > 0.95
+
+
+def test_anchor_ring_of_an_interior_point_is_the_surrounding_circle():
+    theta = np.linspace(0, 2 * np.pi, 64, endpoint=False)
+    z = np.repeat(np.arange(-5, 6) * 0.01, 64)
+    circle = np.column_stack([0.05 * np.cos(np.tile(theta, 11)), 0.05 * np.sin(np.tile(theta, 11)), z])
+    ring = anchor_ring(circle, np.zeros(3))
+    # the whole circle through the point, and a thin band around it, nothing far
+    assert set(np.flatnonzero(circle[:, 2] == 0.0)) <= set(ring.tolist())
+    assert np.abs(circle[ring, 2]).max() <= 0.05 * np.sqrt((1.25 ** 2) - 1) + 1e-9
+    on_surface = anchor_ring(circle, circle[5])
+    assert on_surface.tolist() == [5]
+
+
+def test_fill_unlabelled_takes_the_neighbours_label():
+    points = np.column_stack([np.arange(10.0), np.zeros(10), np.zeros(10)])
+    labels = np.array([1, 1, 1, 0, 0, 0, 0, 2, 2, 2])
+    filled = fill_unlabelled(points, labels, k=1)
+    assert filled.tolist() == [1, 1, 1, 1, 1, 2, 2, 2, 2, 2] or filled.tolist() == [
+        1, 1, 1, 1, 2, 2, 2, 2, 2, 2]
+    assert np.all(filled > 0)
+    alive = np.ones(10, bool)
+    alive[4] = False
+    assert fill_unlabelled(points, labels, alive=alive, k=1)[4] == 0
