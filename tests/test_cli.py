@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -169,3 +171,23 @@ def test_labelled_output_reads_back_through_the_cli(tmp_path, body_scan, body_la
     code, out, err = run_cli(["info", path])
     assert code == 0 and err == ""
     assert "points        600" in out
+
+
+def test_version_and_info_do_not_import_the_heavy_subcommands(tmp_path, body_points):
+    """Only the chosen subcommand's module is imported (scikit-learn alone took ~2 s)."""
+    path = tmp_path / "c.ply"
+    _ply(path, body_points)
+    code = (
+        "import sys\n"
+        "from pcseg.cli.main import main\n"
+        "heavy = ('sklearn', 'open3d', 'scipy', 'robust_laplacian', 'matplotlib')\n"
+        "loaded = lambda: ','.join(m for m in heavy if m in sys.modules)\n"
+        "try:\n    main(['--version'])\nexcept SystemExit:\n    pass\n"
+        "print('after version:', loaded())\n"
+        f"assert main(['-qq', 'info', {str(path)!r}]) == 0\n"
+        "print('after info:', loaded())\n"
+    )
+    done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    lines = dict(ln.split(":", 1) for ln in done.stdout.splitlines() if ln.startswith("after "))
+    assert lines["after version"].strip() == ""
+    assert "sklearn" not in lines["after info"] and "matplotlib" not in lines["after info"]

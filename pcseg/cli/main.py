@@ -28,7 +28,12 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
 }
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(commands: list[str] | None = None) -> argparse.ArgumentParser:
+    """The ``pcseg`` parser; only the subcommands in ``commands`` (default: all) get their options.
+
+    Subcommand modules are imported only when their options are needed, so
+    ``pcseg --version`` or ``pcseg info`` do not pay for scikit-learn or SciPy.
+    """
     parser = argparse.ArgumentParser(
         prog="pcseg",
         description="Semantic segmentation of human body scans (heat kernel + geodesic distance).",
@@ -40,10 +45,11 @@ def build_parser() -> argparse.ArgumentParser:
     _add_common(common, lambda _: argparse.SUPPRESS)
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     for name, (module_name, help_text) in SUBCOMMANDS.items():
-        module = importlib.import_module(f"{__package__}.{module_name}")
         sp = sub.add_parser(name, help=help_text, description=help_text, parents=[common])
-        module.add_args(sp)
-        sp.set_defaults(_run=module.run)
+        if commands is None or name in commands:
+            module = importlib.import_module(f"{__package__}.{module_name}")
+            module.add_args(sp)
+            sp.set_defaults(_run=module.run)
     return parser
 
 
@@ -70,7 +76,10 @@ def _configure_logging(verbose: int, quiet: int) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     """Run ``pcseg`` with ``argv`` (default: ``sys.argv[1:]``); return the exit code."""
-    parser = build_parser()
+    argv = sys.argv[1:] if argv is None else list(argv)
+    # the common options take no value, so the first word that is not an option is the command
+    command = next((a for a in argv if not a.startswith("-")), None)
+    parser = build_parser([command] if command in SUBCOMMANDS else [])
     args = parser.parse_args(argv)
     if not getattr(args, "command", None):
         parser.print_help(sys.stderr)
