@@ -133,6 +133,22 @@ def test_cloud_round_trip(case, tmp_path, body_points):
     assert scan.path == path
 
 
+@settings(max_examples=20, deadline=None)
+@given(
+    points=hnp.arrays(
+        np.float64,
+        st.tuples(st.integers(1, 30), st.just(3)),
+        elements=st.floats(-1e7, 1e7, allow_nan=False, allow_infinity=False),
+    ),
+    suffix=st.sampled_from([".xyz", ".pts", ".txt"]),
+    delimiter=st.sampled_from([" ", ",", "\t", ", "]),
+)
+def test_text_cloud_round_trip_property(points, suffix, delimiter, tmp_path_factory):
+    path = tmp_path_factory.mktemp("txt") / f"c{suffix}"
+    _text_by_hand("%.17g", delimiter)(path, points)
+    np.testing.assert_array_equal(io.read(path).points, points)
+
+
 def test_obj_vertex_only_cloud(tmp_path, body_points):
     path = tmp_path / "cloud.obj"
     path.write_text(
@@ -437,6 +453,19 @@ def test_pcd_keeps_nan_rows_in_place(ascii_, tmp_path, body_points):
     np.testing.assert_array_equal(
         np.flatnonzero(~np.isfinite(back.points).all(axis=1)), [10, 11, 300]
     )
+
+
+def test_write_labelled_layout_is_the_spec(tmp_path, mesh_scan):
+    """SPEC.md: an integer vertex property ``label`` and ``red``/``green``/``blue`` colours."""
+    labels = np.arange(mesh_scan.n_points) % 12
+    ply = PlyData.read(str(io.write_labelled(tmp_path / "m.ply", mesh_scan, labels)))
+    vertex = ply["vertex"]
+    types = {prop.name: prop.val_dtype for prop in vertex.properties}
+    assert np.issubdtype(np.dtype(types["label"]), np.integer)
+    assert all(np.dtype(types[c]) == np.uint8 for c in ("red", "green", "blue"))
+    assert list(types)[:3] == ["x", "y", "z"]
+    assert len(ply["face"].data) == len(mesh_scan.faces)
+    assert "pcseg label_kind parts" in ply.comments
 
 
 def test_write_labelled_keeps_mesh_faces(tmp_path, mesh_scan):
