@@ -120,7 +120,7 @@ def read(path: str | os.PathLike) -> Scan:
         ".pts": _read_text_cloud,
         ".txt": _read_text_cloud,
         ".obj": _read_obj,
-        ".stl": _read_open3d_mesh,
+        ".stl": _read_stl,
         ".off": _read_off,
     }
     if suffix not in readers:
@@ -289,6 +289,32 @@ def _read_pcd(path: Path) -> Scan:
     return scan
 
 
+def _read_stl(path: Path) -> Scan:
+    """STL through Open3D, after checking the file is whole.
+
+    Open3D reads the facets of a truncated ASCII STL that are there and
+    raises nothing; a binary STL's size is fixed by its triangle count.
+    """
+    size = path.stat().st_size
+    with open(path, "rb") as fh:
+        head = fh.read(84)
+        fh.seek(max(0, size - 1024))
+        tail = fh.read()
+    declared = int.from_bytes(head[80:84], "little") if len(head) == 84 else -1
+    if declared >= 0 and size >= 84 + 50 * declared and not (declared == 0 and size > 84):
+        return _read_open3d_mesh(path)  # binary STL (its 80-byte header may start with 'solid')
+    if head.lstrip().lower().startswith(b"solid"):
+        if b"endsolid" not in tail.lower():
+            raise ReadError(f"{path}: truncated ASCII STL file (no closing 'endsolid')")
+        return _read_open3d_mesh(path)
+    if declared >= 0:
+        raise ReadError(
+            f"{path}: truncated binary STL file (header says {declared} triangles, "
+            f"the file holds {(size - 84) // 50})"
+        )
+    raise ReadError(f"{path}: not an STL file")
+
+
 def _read_open3d_mesh(path: Path) -> Scan:
     with _quiet_open3d() as o3d:
         mesh = o3d.io.read_triangle_mesh(str(path))
@@ -308,7 +334,7 @@ def _read_off(path: Path) -> Scan:
     error, for a truncated OFF file.
     """
     try:
-        text = path.read_text(encoding="utf-8", errors="strict")
+        text = path.read_text(encoding="utf-8-sig", errors="strict")
     except UnicodeDecodeError:
         raise ReadError(f"{path}: not an ASCII OFF file (binary content)") from None
     lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
@@ -367,7 +393,7 @@ def _read_text_cloud(path: Path) -> Scan:
     skipped; any later malformed line is an error naming its line number.
     """
     try:
-        with open(path, "r", encoding="utf-8", errors="strict") as fh:
+        with open(path, "r", encoding="utf-8-sig", errors="strict") as fh:
             text = fh.read()
     except UnicodeDecodeError:
         raise ReadError(f"{path}: not a text point file (binary content)") from None
@@ -437,7 +463,7 @@ def _read_obj(path: Path) -> Scan:
     colors: list[list[float]] = []
     polygons: list[list[int]] = []
     try:
-        with open(path, "r", encoding="utf-8", errors="replace") as fh:
+        with open(path, "r", encoding="utf-8-sig", errors="replace") as fh:
             for lineno, line in enumerate(fh, 1):  # noqa: B007 (named in the error)
                 tokens = line.split()  # any whitespace: some exporters use tabs
                 if tokens and tokens[0] == "v":
@@ -740,7 +766,7 @@ def read_landmarks(path: str | os.PathLike) -> dict[str, np.ndarray]:
     if not path.exists():
         raise ReadError(f"{path}: no such file")
     try:
-        payload = json.loads(path.read_text(encoding="utf-8"))
+        payload = json.loads(path.read_text(encoding="utf-8-sig"))
     except (UnicodeDecodeError, json.JSONDecodeError) as exc:
         raise ReadError(f"{path}: not valid JSON ({exc})") from None
     except OSError as exc:

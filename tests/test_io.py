@@ -169,6 +169,24 @@ def test_obj_with_tabs_and_indented_lines(tmp_path, sphere_mesh):
     np.testing.assert_array_equal(scan.faces, faces)
 
 
+@pytest.mark.parametrize(
+    "name, text, n",
+    [
+        ("bom.xyz", "1 2 3\n4 5 6\n", 2),
+        ("bom.obj", "v 1 2 3\nv 4 5 6\nv 7 8 9\nf 1 2 3\n", 3),
+        ("bom.off", "OFF\n3 1 0\n1 2 3\n4 5 6\n7 8 9\n3 0 1 2\n", 3),
+    ],
+)
+def test_a_byte_order_mark_is_not_data(name, text, n, tmp_path):
+    """Windows tools start text files with a BOM; the first point must not be lost to it."""
+    (tmp_path / name).write_text(text, encoding="utf-8-sig")
+    scan = io.read(tmp_path / name)
+    assert scan.n_points == n
+    np.testing.assert_array_equal(scan.points[0], [1, 2, 3])
+    if name != "bom.xyz":
+        np.testing.assert_array_equal(scan.faces, [[0, 1, 2]])
+
+
 def test_text_colours_are_read(tmp_path, body_points, rng):
     colors = rng.integers(0, 256, size=(len(body_points), 3))
     path = tmp_path / "coloured.xyz"
@@ -230,15 +248,11 @@ def test_stl_round_trip_same_geometry(ascii_, tmp_path, sphere_mesh):
     mesh.compute_triangle_normals()
     path = tmp_path / "mesh.stl"
     if ascii_:  # Open3D cannot write ASCII STL
-        facets = [
-            "facet normal 0 0 0\nouter loop\n"
-            + "".join("vertex %.9g %.9g %.9g\n" % tuple(vertices[i]) for i in tri)
-            + "endloop\nendfacet\n"
-            for tri in faces
-        ]
-        path.write_text("solid sphere\n" + "".join(facets) + "endsolid sphere\n")
+        _ascii_stl(path, vertices, faces)
     else:
         assert o3d.io.write_triangle_mesh(str(path), mesh)
+        data = path.read_bytes()  # a binary header may start with 'solid': still binary
+        path.write_bytes(b"solid by some exporter".ljust(80, b" ") + data[80:])
     scan = io.read(path)
     assert scan.faces.shape == faces.shape
     np.testing.assert_allclose(scan.points[scan.faces], vertices[faces], atol=1e-6)
@@ -670,6 +684,30 @@ def _truncated_off(path: Path, body_points) -> None:
     path.write_text("\n".join(lines[:6]) + "\n")
 
 
+def _ascii_stl(path: Path, vertices: np.ndarray, faces: np.ndarray) -> None:
+    facets = [
+        "facet normal 0 0 0\nouter loop\n"
+        + "".join("vertex %.9g %.9g %.9g\n" % tuple(vertices[i]) for i in tri)
+        + "endloop\nendfacet\n"
+        for tri in faces
+    ]
+    path.write_text("solid body\n" + "".join(facets) + "endsolid body\n")
+
+
+def _truncated_ascii_stl(path: Path, body_points) -> None:
+    _ascii_stl(path, body_points, np.arange(30).reshape(10, 3))
+    text = path.read_text()
+    path.write_text(text[: len(text) // 2])
+
+
+def _truncated_binary_stl(path: Path, body_points) -> None:
+    mesh = o3d_mesh(body_points[:30], np.arange(30).reshape(10, 3))
+    mesh.compute_triangle_normals()
+    o3d.io.write_triangle_mesh(str(path), mesh)
+    data = path.read_bytes()
+    path.write_bytes(data[:-120])
+
+
 BAD_FILES = {
     "truncated-binary-ply": ("x.ply", _truncated_binary_ply, "early end-of-file"),
     "ply-without-xyz": (
@@ -705,7 +743,10 @@ BAD_FILES = {
     "truncated-binary-pcd": ("x.pcd", _truncated_binary_pcd, "truncated PCD"),
     "truncated-off": ("x.off", _truncated_off, "truncated OFF"),
     "off-bad-header": ("x.off", lambda p, _: p.write_text("OFF\nthree one zero\n"), "OFF header"),
-    "garbage-stl": ("x.stl", lambda p, _: p.write_bytes(b"solid nothing here"), "holds no points"),
+    "garbage-stl": ("x.stl", lambda p, _: p.write_bytes(b"solid nothing here"), "truncated ASCII"),
+    "not-an-stl": ("x.stl", lambda p, _: p.write_bytes(b"PK\x03\x04 zip"), "not an STL"),
+    "truncated-ascii-stl": ("x.stl", _truncated_ascii_stl, "truncated ASCII STL"),
+    "truncated-binary-stl": ("x.stl", _truncated_binary_stl, "header says 10 triangles"),
     "xyz-text-line": (
         "x.xyz",
         lambda p, _: p.write_text("1 2 3\n4 5 6\n\nhello world\n7 8 9\n"),
@@ -817,6 +858,11 @@ def test_landmark_subset_round_trip(tmp_path, rng):
     back = io.read_landmarks(io.write_landmarks(tmp_path / "l.json", marks))
     assert set(back) == {"fp2", "fp11", "fp13"}
     np.testing.assert_array_equal(back["fp11"], marks["fp11"])
+
+
+def test_landmarks_with_a_byte_order_mark(tmp_path):
+    (tmp_path / "l.json").write_text('{"fp1": {"xyz": [1, 2, 3]}}', encoding="utf-8-sig")
+    np.testing.assert_array_equal(io.read_landmarks(tmp_path / "l.json")["fp1"], [1, 2, 3])
 
 
 def test_landmarks_by_name_and_bare_lists(tmp_path):
