@@ -229,7 +229,7 @@ def _quiet_open3d() -> Iterator[object]:
 
 
 def _pcd_header(path: Path) -> tuple[int, str, int]:
-    """Parse a PCD header: (declared points, data kind, bytes of body per point).
+    """Parse and check a PCD header: (declared points, DATA kind, bytes after the header).
 
     Open3D fills the points a truncated ASCII PCD lacks with uninitialised
     memory and raises nothing, so the body is checked against the header here.
@@ -418,7 +418,8 @@ def _read_text_cloud(path: Path) -> Scan:
         for lineno, ln in numbered:
             fields = ln.split(delimiter) if delimiter else ln.split()
             try:
-                ok = len(fields) == ncols and bool([float(f) for f in fields])
+                [float(f) for f in fields]
+                ok = len(fields) == ncols
             except ValueError:
                 ok = False
             if not ok:
