@@ -3,8 +3,9 @@
 Scanners write metres, centimetres or millimetres, Z-up or Y-up; nothing in
 the file says which. A person is 1-2.2 m tall (less when sitting or
 squatting), which pins the units; the up axis is the coordinate axis along
-which the body is longest, preferring the conventional Z, then Y, when two
-are close (a T-pose is about as wide as it is tall).
+which the body is longest; when two are close (a T-pose is about as wide as
+it is tall) the one along which the surface spreads most, then the
+conventional Z, then Y.
 """
 
 from __future__ import annotations
@@ -64,13 +65,20 @@ def guess_units(points: np.ndarray) -> str | None:
 def guess_up_axis(points: np.ndarray, tolerance: float = 0.15) -> str:
     """Guess the up axis as the axis of the largest trimmed extent.
 
+    When two or three axes are within ``tolerance`` of the longest (a T-pose
+    is about as wide as it is tall), the one along which the points spread
+    most (standard deviation) wins: the arms of a T-pose are a small share of
+    the surface, while torso and legs spread along the vertical. Only when
+    the spreads, too, are within 5% of each other does the order z, y, x
+    decide.
+
     Parameters
     ----------
     points : (n, 3) float
-        Finite coordinates.
+        Finite coordinates (a roughly uniform sample of the surface spreads
+        like its area).
     tolerance : float
-        Axes within this relative margin of the longest count as ties, broken
-        in favour of z, then y.
+        Axes within this relative margin of the longest extent are candidates.
 
     Returns
     -------
@@ -78,10 +86,15 @@ def guess_up_axis(points: np.ndarray, tolerance: float = 0.15) -> str:
     """
     extent = robust_extent(points)
     longest = extent.max()
-    for axis in ("z", "y", "x"):
-        if extent[_AXES.index(axis)] >= (1.0 - tolerance) * longest:
+    tied = [a for a in ("z", "y", "x") if extent[_AXES.index(a)] >= (1.0 - tolerance) * longest]
+    if len(tied) == 1:
+        return tied[0]
+    spread = np.std(points, axis=0)
+    widest = max(spread[_AXES.index(a)] for a in tied)
+    for axis in tied:  # in z, y, x order
+        if spread[_AXES.index(axis)] >= 0.95 * widest:
             return axis
-    return "z"  # unreachable: the longest axis always qualifies
+    return tied[0]  # unreachable
 
 
 def up_rotation(up: str) -> np.ndarray:

@@ -59,6 +59,8 @@ def diffusion_times(
         raise InputError(f"`evals` should be a finite (k,) array with k >= 2, shape is {evals.shape}")
     if n_times < 1:
         raise InputError(f"n_times should be at least 1, got {n_times}")
+    if t_min is None and not evals[-1] > 0:
+        raise InputError("all eigenvalues are zero; the spectrum carries no shape")
     lo = _LN10x4 / float(evals[-1]) if t_min is None else float(t_min)
     hi = _LN10x4 / _first_nonzero(evals) if t_max is None else float(t_max)
     if not 0 < lo < hi:

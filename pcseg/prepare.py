@@ -179,13 +179,22 @@ def voxel_size_for_count(points: np.ndarray, target: int, lo: np.ndarray | None 
     extent = float(np.max(points.max(axis=0) - lo))
     if extent <= 0:
         return 1.0
-    size = extent / np.sqrt(max(target, 1) / 6.0)  # box surface ~ 6 extent^2
+    size = _round3(extent / np.sqrt(max(target, 1) / 6.0))  # box surface ~ 6 extent^2
     for _ in range(6):
         count = _count_voxels(points, size, lo)
         if abs(count - target) <= 0.03 * target or count == 0:
             break
-        size *= float(np.clip(np.sqrt(count / target), 0.5, 2.0))
+        size = _round3(size * float(np.clip(np.sqrt(count / target), 0.5, 2.0)))
     return float(size)
+
+
+def _round3(x: float) -> float:
+    """Round to 3 significant digits.
+
+    Sizes then agree exactly between metres, centimetres and millimetres (and
+    between runs whose coordinates differ by round-off), so the grids do too.
+    """
+    return float(f"{x:.3g}")
 
 
 def voxel_representatives(
@@ -193,9 +202,9 @@ def voxel_representatives(
 ) -> tuple[np.ndarray, np.ndarray]:
     """One representative point per occupied voxel.
 
-    The representative is the point nearest the centroid of its voxel's
-    points, ties broken by coordinates, so the choice depends neither on the
-    order of the points nor on duplicates.
+    The representative is the point nearest the centre of its voxel, ties
+    (duplicates) broken by coordinates, so the choice depends neither on the
+    order of the points nor on their units.
 
     Parameters
     ----------
@@ -212,20 +221,26 @@ def voxel_representatives(
     voxel_of : (n,) int
         Voxel (index into ``reps``) of every point.
     """
+    rel = (points - lo) / size
+    cells = np.floor(rel)
     keys = _voxel_keys(points, size, lo)
     uniq, voxel_of = np.unique(keys, return_inverse=True)
     voxel_of = voxel_of.ravel()
     v = len(uniq)
-    counts = np.bincount(voxel_of, minlength=v).astype(float)
-    centroid = np.stack(
-        [np.bincount(voxel_of, weights=points[:, a], minlength=v) for a in range(3)], axis=1
-    ) / counts[:, None]
-    d2 = np.sum((points - centroid[voxel_of]) ** 2, axis=1)
-    # sort by voxel, then distance, then coordinates: the first of each voxel wins.
-    order = np.lexsort((points[:, 2], points[:, 1], points[:, 0], d2, voxel_of))
-    first = np.ones(len(order), dtype=bool)
-    first[1:] = voxel_of[order[1:]] != voxel_of[order[:-1]]
-    reps = order[first]
+    # distance to the cube's centre, in voxel units: scale-free, and without the
+    # exact ties that the centroid of a two-point voxel would create
+    d2 = np.sum((rel - cells - 0.5) ** 2, axis=1)
+    order = np.argsort(voxel_of, kind="stable")
+    vs = voxel_of[order]
+    starts = np.flatnonzero(np.r_[True, vs[1:] != vs[:-1]])
+    dmin = np.minimum.reduceat(d2[order], starts)
+    best = order[d2[order] == dmin[vs]]  # nearest the centroid; several only on ties
+    bv = voxel_of[best]
+    if len(best) > v:  # ties (duplicates): smallest coordinates win, whatever the order
+        sub = np.lexsort((points[best, 2], points[best, 1], points[best, 0], bv))
+        best, bv = best[sub], bv[sub]
+    first = np.r_[True, bv[1:] != bv[:-1]]
+    reps = best[first]
     return reps, voxel_of
 
 
@@ -234,12 +249,15 @@ def voxel_representatives(
 
 def _find_floor(
     reps: np.ndarray, voxel: float, min_fraction: float = 0.04
-) -> tuple[str | None, np.ndarray]:
+) -> tuple[str, np.ndarray, np.ndarray, float] | None:
     """Look for a floor slab at either end of each coordinate axis.
 
     A floor is a thin slab (a few voxels thick) at the extreme of an axis that
-    holds at least ``min_fraction`` of the representatives and is wider, in
-    both other directions, than 60% of the scan's extent along them.
+    holds at least ``min_fraction`` of the representatives, is wider, in both
+    other directions, than 60% of the scan's extent along them, and fills at
+    least half of its bounding rectangle (a flat T-posed body seen edge-on
+    does not). A plane is then fitted to it robustly (the scanner need not be
+    level) and must be flat: residuals under one voxel.
 
     Parameters
     ----------
@@ -250,56 +268,66 @@ def _find_floor(
 
     Returns
     -------
-    up : str or None
-        Up axis implied by the floor (``"z"``, ``"-y"``, ...), None if no floor.
-    floor : (v,) bool
-        Representatives on the floor.
+    floor : tuple or None
+        ``(up, centre (3,), normal (3,), band)``: the up axis implied by the
+        floor (``"z"``, ``"-y"``, ...), a point on the plane, its unit normal
+        pointing up, and the thickness above the plane that counts as floor;
+        None if there is no floor.
     """
     v = len(reps)
-    best = (0.0, None, np.zeros(v, dtype=bool))
+    best = (0.0, None, None)
     lo_all = np.quantile(reps, 0.001, axis=0)
     hi_all = np.quantile(reps, 0.999, axis=0)
     for a in range(3):
         others = [b for b in range(3) if b != a]
         for sign in (1.0, -1.0):
             coord = sign * reps[:, a]
-            # densest thin layer near the extreme: a histogram in voxel-size bins
-            start = float(np.quantile(coord, 0.0005))
+            # stray points may lie below the floor: start from the 1% quantile
+            start = float(np.quantile(coord, 0.01)) - 6 * voxel
             height = coord - start
-            near = height < 12 * voxel
+            near = (height >= 0) & (height < 18 * voxel)
             if near.sum() < min_fraction * v:
                 continue
+            # densest thin layer near the extreme: a histogram in voxel-size bins
             hist = np.bincount(np.floor(np.maximum(height[near], 0) / voxel).astype(int))
             peak = int(np.argmax(hist))
-            # slab: the peak layer and its neighbours
             slab = near & (height >= (peak - 1.5) * voxel) & (height < (peak + 2.5) * voxel)
             frac = slab.sum() / v
             if frac < min_fraction:
                 continue
             span = np.ptp(reps[slab][:, others], axis=0)
             full = hi_all[others] - lo_all[others]
-            if np.all(span >= 0.6 * full) and frac > best[0]:
+            # a floor is a filled area, not the silhouette of a flat body seen edge-on
+            area = float(np.prod(np.maximum(span, voxel)))
+            cells = len(np.unique(np.floor(reps[slab][:, others] / voxel).astype(np.int64), axis=0))
+            fill = cells * voxel * voxel / area
+            if np.all(span >= 0.6 * full) and fill >= 0.5 and frac > best[0]:
                 best = (frac, ("" if sign > 0 else "-") + _AXES[a], slab)
-    frac, up, slab = best
+    _, up, slab = best
     if up is None:
-        return None, slab
-    # refine: fit a plane to the slab (it may be slightly tilted) and take
-    # everything within a band of it, on and below.
-    pts = reps[slab]
-    centre = pts.mean(axis=0)
-    _, _, vt = np.linalg.svd(pts - centre, full_matrices=False)
-    normal = vt[2]
+        return None
     a = _AXES.index(up[-1])
-    if normal[a] * (-1.0 if up.startswith("-") else 1.0) < 0:
-        normal = -normal
-    # a floor must be roughly perpendicular to its axis
-    if abs(normal[a]) < np.cos(np.radians(25)):
-        return None, np.zeros(v, dtype=bool)
-    dist = (reps - centre) @ normal
-    resid = np.abs(dist[slab])
-    band = max(2.0 * voxel, 3.0 * float(np.quantile(resid, 0.9)))
-    floor = dist < band
-    return up, floor
+    want = np.zeros(3)
+    want[a] = -1.0 if up.startswith("-") else 1.0
+    inl = slab.copy()
+    for _ in range(4):  # robust plane fit: refit on the points close to the last plane
+        pts = reps[inl]
+        centre = pts.mean(axis=0)
+        normal = np.linalg.svd(pts - centre, full_matrices=False)[2][2]
+        if normal @ want < 0:
+            normal = -normal
+        dist = (reps - centre) @ normal
+        sigma = 1.4826 * float(np.median(np.abs(dist[inl]))) + 1e-12 * voxel
+        new = slab & (np.abs(dist) < 3.0 * sigma + 0.25 * voxel)
+        if new.sum() < 0.5 * slab.sum() or np.array_equal(new, inl):
+            break
+        inl = new
+    if normal @ want < np.cos(np.radians(25)):  # a floor must face its axis
+        return None
+    if sigma > voxel:  # not flat
+        return None
+    band = 3.0 * sigma + 0.25 * voxel
+    return up, centre, normal, float(band)
 
 
 # --------------------------------------------------------------------------- components
@@ -406,36 +434,50 @@ def prepare_scan(
     lo = fpts.min(axis=0)
 
     # -- cleaning grid
-    clean_size = voxel_size_for_count(fpts, clean_points, lo)
+    # a few points per voxel at least, so that neighbouring voxels touch
+    clean_size = voxel_size_for_count(fpts, int(min(clean_points, max(len(fpts) // 3, 100))), lo)
     reps, voxel_of = voxel_representatives(fpts, clean_size, lo)
     rpts = fpts[reps]
-    keep_rep = np.ones(len(reps), dtype=bool)
     diag["clean_voxel"] = clean_size
     diag["n_clean_voxels"] = int(len(reps))
 
-    # -- floor
+    # -- floor: found on the representatives, removed point by point
     floor_up = None
+    not_floor = np.ones(len(fpts), dtype=bool)
     if remove_floor:
-        floor_up, floor = _find_floor(rpts, clean_size)
-        if floor_up is not None:
-            keep_rep &= ~floor
-            log.info("floor found normal to %s: %d of %d voxels", floor_up, floor.sum(), len(reps))
+        found = _find_floor(rpts, clean_size)
+        if found is not None:
+            floor_up, centre, normal, band = found
+            not_floor = (fpts - centre) @ normal >= band
+            log.info("floor found normal to %s: %d points", floor_up, int((~not_floor).sum()))
+            if not_floor.sum() < MIN_WORKING_POINTS:
+                raise InputError("nothing is left above the floor; no body found")
+            diag["floor_band"] = band
+            # re-bin what is above the floor for the cluster analysis
+            reps, voxel_of = voxel_representatives(fpts[not_floor], clean_size, lo)
+            reps = np.flatnonzero(not_floor)[reps]
+            voxel_of_all = np.full(len(fpts), -1, dtype=np.int64)
+            voxel_of_all[not_floor] = voxel_of
+            voxel_of = voxel_of_all
+            rpts = fpts[reps]
     diag["floor_up"] = floor_up
-    diag["n_floor_voxels"] = int((~keep_rep).sum())
+    diag["n_floor_points"] = int((~not_floor).sum())
 
     # -- components (stray outliers and small clusters)
-    sub = np.flatnonzero(keep_rep)
-    if len(sub) < MIN_WORKING_POINTS:
-        raise InputError(f"only {len(sub)} voxels left after removing the floor; no body found")
-    n_comp, comp = _components(rpts[sub], 2.5 * clean_size)
+    keep_rep = np.ones(len(reps), dtype=bool)
+    # linking radius: a few voxels, or a few sampling spacings where the scan is sparser
+    spacing = float(np.median(cKDTree(rpts).query(rpts, k=4, workers=-1)[0][:, 3]))
+    link = 2.5 * max(clean_size, spacing)
+    n_comp, comp = _components(rpts, link)
+    diag["link_radius"] = link
     sizes = np.bincount(comp, minlength=n_comp)
     big = sizes >= min_cluster_fraction * sizes.max()
-    keep_rep[sub[~big[comp]]] = False
+    keep_rep[~big[comp]] = False
     diag["n_components"] = int(n_comp)
     diag["n_components_kept"] = int(big.sum())
     diag["n_cluster_voxels_dropped"] = int(sizes[~big].sum())
 
-    body_fin = keep_rep[voxel_of]
+    body_fin = not_floor & keep_rep[np.maximum(voxel_of, 0)]
     body_mask = np.zeros(n, dtype=bool)
     body_mask[fin_idx[body_fin]] = True
     body_pts = points[body_mask]

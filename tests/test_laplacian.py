@@ -1,0 +1,106 @@
+"""Tests for pcseg.laplacian: the properties a weak Laplacian and its mass matrix must have."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from pcseg.errors import InputError
+from pcseg.laplacian import laplacian
+
+
+def sphere_points(n: int, radius: float = 1.0, seed: int = 0) -> np.ndarray:
+    """Fibonacci-sphere points (even spacing), slightly jittered, shuffled."""
+    rng = np.random.default_rng(seed)
+    i = np.arange(n) + 0.5
+    phi = np.arccos(1 - 2 * i / n)
+    theta = np.pi * (1 + 5**0.5) * i
+    p = np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
+    p += rng.normal(0, 0.1 / np.sqrt(n), p.shape)
+    p /= np.linalg.norm(p, axis=1, keepdims=True)
+    return radius * p[rng.permutation(n)]
+
+
+def uv_sphere_mesh(n_lat: int = 24, n_lon: int = 48) -> tuple[np.ndarray, np.ndarray]:
+    """A closed UV sphere: poles plus rings, triangulated."""
+    lat = np.linspace(0, np.pi, n_lat + 1)[1:-1]
+    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
+    ring = np.stack(
+        [np.outer(np.sin(lat), np.cos(lon)), np.outer(np.sin(lat), np.sin(lon)), np.outer(np.cos(lat), np.ones(n_lon))],
+        axis=-1,
+    ).reshape(-1, 3)
+    verts = np.vstack([[0, 0, 1], ring, [0, 0, -1]])
+    faces = []
+    idx = lambda r, c: 1 + r * n_lon + (c % n_lon)  # noqa: E731
+    for c in range(n_lon):
+        faces.append([0, idx(0, c), idx(0, c + 1)])
+        faces.append([len(verts) - 1, idx(n_lat - 2, c + 1), idx(n_lat - 2, c)])
+    for r in range(n_lat - 2):
+        for c in range(n_lon):
+            faces.append([idx(r, c), idx(r + 1, c), idx(r + 1, c + 1)])
+            faces.append([idx(r, c), idx(r + 1, c + 1), idx(r, c + 1)])
+    return verts, np.array(faces)
+
+
+def _check_operator(L, M, n):
+    assert L.shape == (n, n) and M.shape == (n, n)
+    assert abs(L - L.T).max() < 1e-10 * abs(L).max()
+    off = L.tocoo()
+    off_vals = off.data[off.row != off.col]
+    assert np.all(off_vals <= 1e-12)
+    assert np.all(L.diagonal() > 0)
+    assert np.allclose(np.asarray(L.sum(axis=1)).ravel(), 0, atol=1e-8 * L.diagonal().max())
+    Mc = M.tocoo()
+    assert np.all(Mc.row == Mc.col)  # diagonal
+    assert np.all(M.diagonal() > 0)
+
+
+def test_point_cloud_operator_properties_and_area():
+    pts = sphere_points(2000, radius=2.0)
+    L, M = laplacian(pts)
+    _check_operator(L, M, len(pts))
+    assert M.diagonal().sum() == pytest.approx(4 * np.pi * 4.0, rel=0.05)
+
+
+def test_mesh_operator_properties_and_area():
+    verts, faces = uv_sphere_mesh()
+    L, M = laplacian(verts, faces)
+    _check_operator(L, M, len(verts))
+    assert M.diagonal().sum() == pytest.approx(4 * np.pi, rel=0.02)
+
+
+def test_units_scale_operator():
+    """Stiffness is scale-free in 3D; mass goes with the square of the scale."""
+    pts = sphere_points(800)
+    L1, M1 = laplacian(pts)
+    L2, M2 = laplacian(pts * 1000.0)
+    assert abs(L1 - L2).max() < 1e-6 * abs(L1).max()
+    assert np.allclose(M2.diagonal(), 1e6 * M1.diagonal(), rtol=1e-6)
+
+
+def test_nan_point_is_refused():
+    pts = sphere_points(500)
+    pts[17, 1] = np.nan
+    with pytest.raises(InputError, match="non-finite"):
+        laplacian(pts)
+
+
+def test_duplicate_points_are_refused():
+    pts = sphere_points(500)
+    pts = np.vstack([pts, pts[:3]])
+    with pytest.raises(InputError, match="duplicate"):
+        laplacian(pts)
+
+
+@pytest.mark.parametrize("bad", [np.zeros((10, 2)), np.zeros(30), np.zeros((3, 3))])
+def test_bad_shapes_are_refused(bad):
+    with pytest.raises(InputError):
+        laplacian(bad)
+
+
+def test_bad_faces_are_refused():
+    verts, faces = uv_sphere_mesh(8, 12)
+    with pytest.raises(InputError, match="outside"):
+        laplacian(verts, faces + len(verts))
+    with pytest.raises(InputError, match="shape"):
+        laplacian(verts, faces[:, :2])
