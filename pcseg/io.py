@@ -290,10 +290,13 @@ def _read_pcd(path: Path) -> Scan:
 
 
 def _read_stl(path: Path) -> Scan:
-    """STL through Open3D, after checking the file is whole.
+    """STL through Open3D, after checking the file is whole; shared corners merged.
 
     Open3D reads the facets of a truncated ASCII STL that are there and
     raises nothing; a binary STL's size is fixed by its triangle count.
+    STL stores every triangle's corners separately, so the mesh comes back
+    as a triangle soup; corners with identical coordinates are merged into
+    one vertex (in order of first appearance) so that the mesh is connected.
     """
     size = path.stat().st_size
     with open(path, "rb") as fh:
@@ -302,17 +305,40 @@ def _read_stl(path: Path) -> Scan:
         tail = fh.read()
     declared = int.from_bytes(head[80:84], "little") if len(head) == 84 else -1
     if declared >= 0 and size >= 84 + 50 * declared and not (declared == 0 and size > 84):
-        return _read_open3d_mesh(path)  # binary STL (its 80-byte header may start with 'solid')
+        return _merge_corners(_read_open3d_mesh(path))  # binary (its header may say 'solid')
     if head.lstrip().lower().startswith(b"solid"):
         if b"endsolid" not in tail.lower():
             raise ReadError(f"{path}: truncated ASCII STL file (no closing 'endsolid')")
-        return _read_open3d_mesh(path)
+        return _merge_corners(_read_open3d_mesh(path))
     if declared >= 0:
         raise ReadError(
             f"{path}: truncated binary STL file (header says {declared} triangles, "
             f"the file holds {(size - 84) // 50})"
         )
     raise ReadError(f"{path}: not an STL file")
+
+
+def _merge_corners(scan: Scan) -> Scan:
+    """Merge vertices with identical coordinates, keeping first-appearance order."""
+    if scan.faces is None or scan.n_points == 0:
+        return scan
+    pts = scan.points
+    order = np.lexsort((pts[:, 2], pts[:, 1], pts[:, 0]))  # stable: ties keep file order
+    starts = np.ones(len(pts), dtype=bool)
+    starts[1:] = np.any(pts[order[1:]] != pts[order[:-1]], axis=1)
+    group = np.empty(len(pts), dtype=np.int64)
+    group[order] = np.cumsum(starts) - 1
+    first = order[starts]  # the first vertex of each group, in file order
+    rank = np.empty(len(first), dtype=np.int64)
+    rank[np.argsort(first)] = np.arange(len(first))
+    keep = np.sort(first)
+    scan.faces = rank[group][scan.faces]
+    scan.points = scan.points[keep]
+    if scan.colors is not None:
+        scan.colors = scan.colors[keep]
+    if scan.normals is not None:
+        scan.normals = scan.normals[keep]
+    return scan
 
 
 def _read_open3d_mesh(path: Path) -> Scan:
@@ -337,18 +363,18 @@ def _read_off(path: Path) -> Scan:
         text = path.read_text(encoding="utf-8-sig", errors="strict")
     except UnicodeDecodeError:
         raise ReadError(f"{path}: not an ASCII OFF file (binary content)") from None
-    lines = [ln.split("#", 1)[0].split() for ln in text.splitlines()]
-    lines = [tokens for tokens in lines if tokens]
+    lines = [ln.split("#", 1)[0].strip() for ln in text.splitlines()]
+    lines = [ln for ln in lines if ln]
     if not lines:
         return Scan(points=np.empty((0, 3)))
-    head = lines[0]
+    head = lines[0].split()
     keyword = head[0].upper() if head[0].upper().endswith("OFF") else ""
     if keyword:
         if "BINARY" in (t.upper() for t in head[1:]):
             raise ReadError(f"{path}: binary OFF is not supported; convert it to ASCII OFF or PLY")
         head, rest = head[1:], lines[1:]
         if not head and rest:
-            head, rest = rest[0], rest[1:]
+            head, rest = rest[0].split(), rest[1:]
     else:
         rest = lines[1:]
     try:
@@ -360,30 +386,53 @@ def _read_off(path: Path) -> Scan:
             f"{path}: truncated OFF file (header declares {n_vertices} vertices and "
             f"{n_faces} faces; {len(rest)} data lines present)"
         )
+    if n_vertices == 0:
+        return Scan(points=np.empty((0, 3)))
     try:
-        vertices = [[float(v) for v in tokens] for tokens in rest[:n_vertices]]
-        polygons = []
-        for tokens in rest[n_vertices : n_vertices + n_faces]:
+        table = np.loadtxt(rest[:n_vertices], dtype=np.float64, ndmin=2)
+    except ValueError:
+        raise ReadError(f"{path}: malformed vertex line in OFF file") from None
+    if table.shape[1] < 3:
+        raise ReadError(f"{path}: an OFF vertex has fewer than three coordinates")
+    scan = Scan(points=table[:, :3].copy())
+    if n_faces:
+        scan.faces = _off_faces(path, rest[n_vertices : n_vertices + n_faces])
+    # vertex line: x y z [nx ny nz if N] [r g b [a] if C] (the [ST][C][N]OFF keyword)
+    flags = keyword[:-3]
+    first = 6 if "N" in flags else 3
+    if "N" in flags and table.shape[1] >= 6:
+        scan.normals = table[:, 3:6].copy()
+    if "C" in flags and table.shape[1] >= first + 3:
+        cols = table[:, first : first + 3]
+        cols = np.round(cols * 255 if cols.max() <= 1 else cols)
+        scan.colors = np.clip(cols, 0, 255).astype(np.uint8)
+    return scan
+
+
+def _off_faces(path: Path, lines: list[str]) -> np.ndarray:
+    """Face lines ``k i1 ... ik [colour]`` to fan-triangulated (m, 3) int64."""
+    try:  # fast path: every face has the same number of vertices (and of colour values)
+        table = np.loadtxt(lines, dtype=np.float64, ndmin=2)
+        k = int(table[0, 0])
+        if k >= 3 and np.all(table[:, 0] == k) and table.shape[1] >= k + 1:
+            polys = table[:, 1 : k + 1]
+            if np.all(polys == np.round(polys)):
+                polys = polys.astype(np.int64)
+                fans = [polys[:, [0, i, i + 1]] for i in range(1, k - 1)]
+                return np.stack(fans, axis=1).reshape(-1, 3)
+    except ValueError:
+        pass  # mixed polygon sizes: line by line
+    polygons = []
+    try:
+        for line in lines:
+            tokens = line.split()
             k = int(tokens[0])
             if k < 3 or len(tokens) < k + 1:
                 raise ValueError
             polygons.append([int(v) for v in tokens[1 : k + 1]])
     except ValueError:
-        raise ReadError(f"{path}: malformed vertex or face line in OFF file") from None
-    if any(len(v) < 3 for v in vertices):
-        raise ReadError(f"{path}: an OFF vertex has fewer than three coordinates")
-    scan = Scan(points=np.asarray([v[:3] for v in vertices], dtype=np.float64).reshape(-1, 3))
-    if polygons:
-        scan.faces = _triangulate(polygons)
-    # vertex line: x y z [nx ny nz if N] [r g b [a] if C] (the [ST][C][N]OFF keyword)
-    first = 6 if "N" in keyword[:-3] else 3
-    if "N" in keyword[:-3] and all(len(v) >= 6 for v in vertices):
-        scan.normals = np.asarray([v[3:6] for v in vertices], dtype=np.float64).reshape(-1, 3)
-    if "C" in keyword[:-3] and all(len(v) >= first + 3 for v in vertices):
-        cols = np.asarray([v[first : first + 3] for v in vertices]).reshape(-1, 3)
-        cols = np.round(cols * 255 if cols.max() <= 1 else cols)
-        scan.colors = np.clip(cols, 0, 255).astype(np.uint8)
-    return scan
+        raise ReadError(f"{path}: malformed face line in OFF file") from None
+    return _triangulate(polygons)
 
 
 def _read_text_cloud(path: Path) -> Scan:

@@ -239,9 +239,10 @@ def test_mesh_round_trip(case, tmp_path, sphere_mesh):
 
 @pytest.mark.parametrize("ascii_", [False, True], ids=["binary", "ascii"])
 def test_stl_round_trip_same_geometry(ascii_, tmp_path, sphere_mesh):
-    """STL stores each triangle's corners, not shared vertices.
+    """STL stores each triangle's corners separately; reading merges them back.
 
-    So compare the triangles' corner coordinates and the set of vertices.
+    The sphere's vertices come back in order of first appearance in the
+    triangles, and the mesh is closed again (every edge in two triangles).
     """
     vertices, faces = sphere_mesh
     mesh = o3d_mesh(vertices, faces)
@@ -256,8 +257,12 @@ def test_stl_round_trip_same_geometry(ascii_, tmp_path, sphere_mesh):
     scan = io.read(path)
     assert scan.faces.shape == faces.shape
     np.testing.assert_allclose(scan.points[scan.faces], vertices[faces], atol=1e-6)
-    unique = np.unique(np.round(scan.points, 5), axis=0)
-    np.testing.assert_array_equal(unique, np.unique(np.round(vertices, 5), axis=0))
+    # shared corners are merged back: one vertex per sphere vertex, every triangle connected
+    assert scan.n_points == len(vertices)
+    order = np.unique(faces.ravel(), return_index=True)[1]  # first appearance in the faces
+    np.testing.assert_allclose(scan.points, vertices[faces.ravel()[np.sort(order)]], atol=1e-6)
+    edges = np.sort(scan.faces[:, [[0, 1], [1, 2], [2, 0]]].reshape(-1, 2), axis=1)
+    assert set(np.unique(edges, axis=0, return_counts=True)[1]) == {2}
 
 
 QUAD_MESH_VERTICES = np.array(
@@ -319,9 +324,18 @@ def test_big_endian_binary_ply(tmp_path, body_points, body_labels):
     np.testing.assert_array_equal(scan.labels, body_labels)
 
 
-def test_all_quad_ply_mesh(tmp_path):
-    write_ply_by_hand(tmp_path / "q.ply", QUAD_MESH_VERTICES[:4], faces=[[0, 1, 2, 3]])
-    np.testing.assert_array_equal(io.read(tmp_path / "q.ply").faces, [[0, 1, 2], [0, 2, 3]])
+@pytest.mark.parametrize("fmt", ["ply", "off"])
+def test_all_quad_mesh(fmt, tmp_path):
+    quads = [[0, 1, 2, 3], [1, 4, 5, 2]]
+    path = tmp_path / f"q.{fmt}"
+    if fmt == "ply":
+        write_ply_by_hand(path, QUAD_MESH_VERTICES[:6], faces=quads)
+    else:  # with per-face colours, as some exporters write
+        rows = ["%g %g %g" % tuple(v) for v in QUAD_MESH_VERTICES[:6]]
+        rows += ["4 %d %d %d %d 0.5 0.5 0.5" % tuple(q) for q in quads]
+        path.write_text("OFF\n6 2 0\n" + "\n".join(rows) + "\n")
+    expected = [[0, 1, 2], [0, 2, 3], [1, 4, 5], [1, 5, 2]]
+    np.testing.assert_array_equal(io.read(path).faces, expected)
 
 
 def test_off_colours_and_normals(tmp_path, sphere_mesh, rng):
