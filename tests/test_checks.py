@@ -6,6 +6,9 @@ import logging
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra import numpy as hnp
 
 from pcseg.checks import MAX_NONFINITE_FRACTION, finite_point_mask
 from pcseg.errors import InputError, PcsegError
@@ -88,3 +91,25 @@ def test_collinear_points_are_not_identical():
 
 def test_errors_belong_to_the_family():
     assert issubclass(InputError, PcsegError) and issubclass(InputError, ValueError)
+
+
+@settings(max_examples=40, deadline=None)
+@given(
+    hnp.arrays(
+        np.float64,
+        st.tuples(st.integers(2, 60), st.just(3)),
+        elements=st.one_of(st.floats(-1e3, 1e3), st.sampled_from([np.nan, np.inf, -np.inf])),
+    )
+)
+def test_mask_is_exactly_the_finite_rows_or_a_clear_refusal(points):
+    finite_rows = np.isfinite(points).all(axis=1)
+    try:
+        mask = finite_point_mask(points)
+    except InputError as exc:  # refused: say why, and it must be a reason that holds
+        msg = str(exc)
+        too_many = (~finite_rows).sum() > MAX_NONFINITE_FRACTION * len(points)
+        good = points[finite_rows]
+        no_shape = len(good) < 2 or np.all(np.ptp(good, axis=0) == 0)
+        assert (too_many and "NaN or infinite" in msg) or (no_shape and "no shape" in msg)
+    else:
+        np.testing.assert_array_equal(mask, finite_rows)
