@@ -35,6 +35,19 @@ SEGMENTS: tuple[tuple[str, float], ...] = (
     ("right_lower_arm", 0.012),
 )
 
+#: the segment each segment is blended with (its anatomical parent).
+PARENT_SEGMENT: dict[str, str] = {
+    "head": "torso",
+    "left_thigh": "torso",
+    "right_thigh": "torso",
+    "left_lower_leg": "left_thigh",
+    "right_lower_leg": "right_thigh",
+    "left_upper_arm": "torso",
+    "right_upper_arm": "torso",
+    "left_lower_arm": "left_upper_arm",
+    "right_lower_arm": "right_upper_arm",
+}
+
 #: how far past a primitive's box its field is evaluated; farther away the
 #: field is clamped to this value (a lower bound on the true distance).
 _FAR = 0.12
@@ -105,11 +118,19 @@ class Body:
         return np.column_stack([self.segments[name].sdf(points) for name, _ in SEGMENTS])
 
     def sdf(self, points: np.ndarray, segment_values: np.ndarray | None = None) -> np.ndarray:
-        """Signed distance to the whole body surface; (n,) float."""
+        """Signed distance to the whole body surface; (n,) float.
+
+        Each segment is blended only with its anatomical parent (a fillet at
+        the elbow, shoulder, hip, knee, neck); segments that merely touch (a
+        hand on the thigh, hands held, thighs together) meet in a plain union,
+        a sharp crease as skin against skin, not a welded web.
+        """
         values = self.segment_sdfs(points) if segment_values is None else segment_values
+        column = {name: col for col, (name, _) in enumerate(SEGMENTS)}
         out = values[:, 0]
         for col, (name, _) in enumerate(SEGMENTS[1:], start=1):
-            out = smooth_min(out, values[:, col], self.joins[name])
+            parent = values[:, column[PARENT_SEGMENT[name]]]
+            out = np.minimum(out, smooth_min(parent, values[:, col], self.joins[name]))
         return out
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
@@ -174,7 +195,7 @@ def _head(sk: Skeleton, shape: BodyShape) -> Segment:
     seg.add(Ellipsoid(at([0, 0, 0]), r_h, np.array([0.044, 0.054, 0.064]) * h), 0.02 * h)
     seg.add(Ellipsoid(at([0, 0.022, -0.036]), r_h, np.array([0.034, 0.038, 0.03]) * h), 0.015 * h)
     nose = _frame(r_h[:, 2], r_h[:, 1])
-    seg.add(Ellipsoid(at([0, 0.052, -0.006]), nose, np.array([0.016, 0.0075, 0.011]) * h), 0.004 * h)
+    seg.add(Ellipsoid(at([0, 0.053, -0.008]), nose, np.array([0.017, 0.0115, 0.011]) * h), 0.004 * h)
     for s in (-1.0, 1.0):  # ears
         seg.add(Ellipsoid(at([s * 0.044, -0.004, -0.004]), r_h, np.array([0.006, 0.012, 0.02]) * h),
                 0.004 * h)

@@ -118,8 +118,8 @@ def _base_specs() -> dict[str, PoseSpec]:
             "hands_joined",
             arms=_both(
                 ArmSpec(
-                    target=(0.03, 0.10, -0.05),
-                    hand=(0.0, 0.55, -0.84),
+                    target=(0.03, 0.085, -0.005),
+                    hand=(0.0, 0.4, -0.92),
                     palm=(-1, 0, 0),
                     pole=(1.0, -0.6, -0.4),
                     contact="midline",
@@ -132,8 +132,8 @@ def _base_specs() -> dict[str, PoseSpec]:
             "hands_on_hips",
             arms=_both(
                 ArmSpec(
-                    target=(0.06, 0.0, -0.035),
-                    hand=(-0.15, 0.55, -0.82),
+                    target=(0.06, -0.01, 0.005),
+                    hand=(-0.2, 0.72, -0.66),
                     palm=(-1, 0, 0),
                     pole=(1.0, -0.4, 0.0),
                     contact="torso",
@@ -166,22 +166,22 @@ def _base_specs() -> dict[str, PoseSpec]:
             "arms_crossed",
             arms={
                 "left": ArmSpec(
-                    target=(-0.07, 0.0, 0.12),
+                    target=(-0.075, 0.0, 0.085),
                     hand=(-0.7, -0.35, 0.2),
                     palm=(0, -1, 0),
                     pole=(0.6, 0.0, -1.0),
                     contact="torso",
                     contact_dir=(0.0, 1.0, 0.0),
-                    contact_gap=0.045,
+                    contact_gap=0.03,
                 ),
                 "right": ArmSpec(
-                    target=(-0.07, 0.0, 0.085),
+                    target=(-0.075, 0.0, 0.055),
                     hand=(-0.7, -0.35, 0.25),
                     palm=(0, -1, 0),
                     pole=(0.6, 0.0, -1.0),
                     contact="torso",
                     contact_dir=(0.0, 1.0, 0.0),
-                    contact_gap=0.012,
+                    contact_gap=0.004,
                 ),
             },
             legs=stand,
