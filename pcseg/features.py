@@ -506,6 +506,8 @@ def input_point_hks(
     *,
     units: str | float | None = None,
     up: str | None = None,
+    target_points: int = DEFAULT_TARGET_POINTS,
+    n_eigs: int = DEFAULT_N_EIGS,
     prepared: PreparedScan | None = None,
     basis: SpectralBasis | None = None,
 ) -> np.ndarray:
@@ -519,6 +521,8 @@ def input_point_hks(
         Number of diffusion times (log-spaced, :func:`pcseg.hks.diffusion_times`).
     units, up : optional
         See :func:`pcseg.prepare.prepare_scan`.
+    target_points, n_eigs : int
+        Working subsample size and number of eigenpairs.
     prepared, basis : optional
         Reuse earlier results.
 
@@ -529,9 +533,9 @@ def input_point_hks(
         interpolated from its nearest working points; NaN for background.
     """
     if prepared is None:
-        prepared = prepare_scan(points, faces, units=units, up=up)
+        prepared = prepare_scan(points, faces, units=units, up=up, target_points=target_points)
     if basis is None:
-        basis = SpectralBasis.from_points(prepared.working_points, prepared.working_faces)
+        basis = SpectralBasis.from_points(prepared.working_points, prepared.working_faces, n_eigs=n_eigs)
     times = diffusion_times(basis.evals, n_times)
     hks = normalize_hks(
         heat_kernel_signature(basis.evals, basis.evecs, times), basis.evals, times, basis.area
