@@ -232,11 +232,12 @@ def _hand(seg: Segment, sk: Skeleton, side: str) -> None:
     wrist = sk.joints[f"wrist_{side}"]
     d, n, t = (sk.dirs[f"{k}_{side}"] for k in ("hand", "palm", "thumb"))
     rot = np.column_stack([d, t, n])
-    seg.add(Ellipsoid(wrist + d * 0.03 * h, rot, np.array([0.035, 0.024, HAND_HALF_THICKNESS]) * h),
+    seg.add(Ellipsoid(wrist + d * 0.03 * h - t * 0.004 * h, rot, np.array([0.035, 0.024, HAND_HALF_THICKNESS]) * h),
             0.01 * h)
-    for offset, length in zip((0.0165, 0.0055, -0.0055, -0.0165), (0.043, FINGER_LENGTH, 0.045, 0.036)):
+    # index, middle (on the hand's axis, the longest), ring, little finger
+    for offset, length in zip((0.0115, 0.0, -0.011, -0.021), (0.043, FINGER_LENGTH, 0.045, 0.036)):
         base = wrist + d * 0.058 * h + t * offset * h
-        seg.add(RoundCone(base, base + unit(d + t * offset * 0.6) * (length - 0.0045) * h,
+        seg.add(RoundCone(base, base + unit(d + t * offset * 0.6) * (length - 0.0042) * h,
                           0.0052 * h, 0.0042 * h), 0.004 * h)
     base = wrist + d * 0.012 * h + t * 0.018 * h
     seg.add(RoundCone(base, base + unit(d * 0.8 + t * 0.55 + n * 0.15) * 0.042 * h, 0.0065 * h, 0.005 * h),

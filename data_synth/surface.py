@@ -51,6 +51,15 @@ def extract_mesh(body: Body, step: float | None = None) -> tuple[np.ndarray, np.
     grid_c = np.stack(np.meshgrid(*axes_c, indexing="ij"), axis=-1).reshape(-1, 3)
     values_c = body.sdf(grid_c).reshape(nc)
     near_c = np.abs(values_c) < 1.4 * coarse
+    # every coarse cell whose corners change sign holds surface, whatever the field's accuracy
+    for axis in range(3):
+        change = np.diff(np.signbit(values_c), axis=axis)
+        lo_side = [slice(None)] * 3
+        hi_side = [slice(None)] * 3
+        lo_side[axis] = slice(0, -1)
+        hi_side[axis] = slice(1, None)
+        near_c[tuple(lo_side)] |= change
+        near_c[tuple(hi_side)] |= change
     nf = (nc - 1) * _REFINE + 1
     nearest = [np.minimum((np.arange(nf[i]) + _REFINE // 2) // _REFINE, nc[i] - 1) for i in range(3)]
     band = near_c[np.ix_(*nearest)]
