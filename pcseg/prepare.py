@@ -298,9 +298,11 @@ def _find_floor(
             span = np.ptp(reps[slab][:, others], axis=0)
             full = hi_all[others] - lo_all[others]
             # a floor is a filled area, not the silhouette of a flat body seen edge-on
-            area = float(np.prod(np.maximum(span, voxel)))
-            cells = len(np.unique(np.floor(reps[slab][:, others] / voxel).astype(np.int64), axis=0))
-            fill = cells * voxel * voxel / area
+            # (cells of 4 voxels: a floor far from the cameras is sparsely sampled)
+            cell = 4.0 * voxel
+            area = float(np.prod(np.maximum(span, cell)))
+            cells = len(np.unique(np.floor(reps[slab][:, others] / cell).astype(np.int64), axis=0))
+            fill = cells * cell * cell / area
             if np.all(span >= 0.6 * full) and fill >= 0.5 and frac > best[0]:
                 best = (frac, ("" if sign > 0 else "-") + _AXES[a], slab)
     _, up, slab = best
