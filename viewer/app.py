@@ -8,7 +8,6 @@ caller's job (``pcseg.cli.view``, ``pcseg.cli.pick``).
 from __future__ import annotations
 
 import logging
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -17,48 +16,11 @@ from pcseg.parts import LANDMARK_KEYS
 
 from .display import display_for
 from .picking import PickWindow
-from .scene import Pane, ViewerWindow
+from .scene import Pane, Rendering, ViewerWindow
 
 __all__ = ["Rendering", "show", "render", "pick_landmarks"]
 
 log = logging.getLogger(__name__)
-
-
-@dataclass
-class Rendering:
-    """One rendered view and where things are in it.
-
-    Attributes
-    ----------
-    image : (height, width, 3) uint8
-        RGB pixels as the window shows them.
-    overlay_rects : list of (4,) int
-        ``(u0, v0, u1, v1)`` pixel boxes (inclusive) covered by the legend,
-        help, titles and labels.
-    intrinsic : (3, 3) float
-    extrinsic : (4, 4) float
-        The camera.
-    points : list of (n_i, 3) float
-        Each pane's drawn points, in world coordinates (with the side-by-side
-        offset of compare mode).
-    """
-
-    image: np.ndarray
-    overlay_rects: list
-    intrinsic: np.ndarray
-    extrinsic: np.ndarray
-    points: list
-
-
-def _rendering(window: ViewerWindow, image: np.ndarray) -> Rendering:
-    intrinsic, extrinsic = window.camera()
-    return Rendering(
-        image=image,
-        overlay_rects=list(window.overlay_rects),
-        intrinsic=intrinsic,
-        extrinsic=extrinsic,
-        points=[p.points + p.offset for p in window.panes],
-    )
 
 
 def render(
@@ -95,8 +57,7 @@ def render(
                 window.press(char)
             if screenshot is not None:
                 window.save_screenshot(screenshot)
-            image = window.render()
-            return _rendering(window, image)
+            return window.snapshot()
         finally:
             window.destroy()
 

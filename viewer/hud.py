@@ -12,10 +12,10 @@ import numpy as np
 
 from pcseg.parts import BODY_PART_IDS, PALETTE, PART_NAMES
 
-from .colouring import PANEL_RGB, TEXT_RGB, colormap
+from .colouring import MARKER_RGB, PANEL_RGB, TEXT_RGB, colormap
 from .overlay import FONT_HEIGHT, Overlay, text_width
 
-__all__ = ["part_legend_entries", "legend", "colour_bar", "text_box", "label"]
+__all__ = ["part_legend_entries", "legend", "colour_bar", "text_box", "label", "marker"]
 
 Rect = tuple[int, int, int, int]
 
@@ -80,3 +80,16 @@ def label(ov: Overlay, text: str, u: float, v: float, scale: int = 1) -> Rect:
                             box=PANEL_RGB, pad=2)
     u0, v0 = round(u + 8) - 2, round(v - FONT_HEIGHT * scale - 4) - 2
     return (u0, v0, int(u0 + width + 3), int(v0 + height + 3))
+
+
+def marker(ov: Overlay, u: float, v: float, scale: int = 1) -> Rect:
+    """A landmark marker: a light square in a dark frame centred on pixel ``(u, v)``.
+
+    Drawn in the overlay, so a landmark inside a limb (elbow, knee: joint
+    centres) or behind the body stays visible.
+    """
+    u, v = int(round(u)), int(round(v))
+    outer, inner = 4 * scale, 2 * scale
+    ov.rect(u - outer, v - outer, u + outer, v + outer, PANEL_RGB, layer=3)
+    ov.rect(u - inner, v - inner, u + inner, v + inner, MARKER_RGB, layer=4)
+    return (u - outer, v - outer, u + outer, v + outer)

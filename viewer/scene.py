@@ -24,11 +24,11 @@ from pcseg.parts import LANDMARK_KEYS, LANDMARK_NAMES
 
 from . import hud
 from .camera import project
-from .colouring import BACKGROUND_RGB, MARKER_RGB, part_colours, value_colours
+from .colouring import BACKGROUND_RGB, part_colours, value_colours
 from .display import DisplayError
 from .overlay import Overlay, to_world
 
-__all__ = ["Pane", "ViewerWindow", "MODES", "KEY_HELP"]
+__all__ = ["Pane", "Rendering", "ViewerWindow", "MODES", "KEY_HELP"]
 
 log = logging.getLogger(__name__)
 
@@ -36,6 +36,8 @@ log = logging.getLogger(__name__)
 MODES = ("parts", "hks", "file")
 KEY_HELP = "P parts  H HKS  [ ] HKS scale  C file colours  L landmarks  Q quit"
 N_HKS_TIMES = 8
+#: where the window asks to be put on the screen (pixels from the top-left).
+WINDOW_ORIGIN = (50, 50)
 
 
 @dataclass
@@ -74,22 +76,36 @@ class Pane:
         return None if self.scan.colors is None else self.scan.colors[self.finite]
 
 
+@dataclass
+class Rendering:
+    """One rendered view and where things are in it.
+
+    Attributes
+    ----------
+    image : (height, width, 3) uint8
+        RGB pixels as the window shows them.
+    overlay_rects : list of (4,) int
+        ``(u0, v0, u1, v1)`` pixel boxes (inclusive) covered by the legend,
+        help, messages, titles and landmark names.
+    intrinsic : (3, 3) float
+    extrinsic : (4, 4) float
+        The camera.
+    points : list of (n_i, 3) float
+        Each pane's drawn points in world coordinates (compare mode moves
+        the panes side by side).
+    """
+
+    image: np.ndarray
+    overlay_rects: list
+    intrinsic: np.ndarray
+    extrinsic: np.ndarray
+    points: list
+
+
 def _vector(values: np.ndarray):
     import open3d as o3d
 
     return o3d.utility.Vector3dVector(np.ascontiguousarray(values, dtype=np.float64))
-
-
-def _marker_mesh(positions: np.ndarray, radius: float):
-    import open3d as o3d
-
-    mesh = o3d.geometry.TriangleMesh()
-    for xyz in positions:
-        sphere = o3d.geometry.TriangleMesh.create_sphere(radius=radius, resolution=8)
-        sphere.translate(xyz)
-        mesh += sphere
-    mesh.paint_uniform_color(MARKER_RGB / 255.0)
-    return mesh
 
 
 class ViewerWindow:
@@ -150,6 +166,7 @@ class ViewerWindow:
         o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
         self.vis = o3d.visualization.VisualizerWithKeyCallback()
         if not self.vis.create_window(window_name=title, width=width, height=height,
+                                      left=WINDOW_ORIGIN[0], top=WINDOW_ORIGIN[1],
                                       visible=visible):
             raise DisplayError(
                 "cannot open an OpenGL window (no working display, and Open3D's EGL "
@@ -180,10 +197,6 @@ class ViewerWindow:
         self.set_mode(mode)
         for cloud in self.clouds:
             self.vis.add_geometry(cloud, reset_bounding_box=True)
-        self.markers = [self._make_markers(p) for p in panes]
-        for marker in self.markers:
-            if marker is not None:
-                self.vis.add_geometry(marker, reset_bounding_box=False)
         self.overlay = o3d.geometry.TriangleMesh()
         self._set_camera()
         self._refresh(force=True, first=True)
@@ -201,15 +214,6 @@ class ViewerWindow:
         base = self.panes[0].center
         for i, pane in enumerate(self.panes):
             pane.offset = base - pane.center + right * self.spacing * (i - (k - 1) / 2)
-
-    def _make_markers(self, pane: Pane):
-        if not pane.landmarks:
-            return None
-        positions = np.array([pane.landmarks[k] for k in LANDMARK_KEYS if k in pane.landmarks])
-        self._marker_base = getattr(self, "_marker_base", {})
-        mesh = _marker_mesh(positions + pane.offset, radius=0.01 * self.scale)
-        self._marker_base[id(pane)] = (np.asarray(mesh.vertices) - pane.offset).copy()
-        return mesh
 
     def _set_camera(self) -> None:
         vc = self.vis.get_view_control()
@@ -299,29 +303,12 @@ class ViewerWindow:
         self.set_mode("hks")
 
     def rebuild_markers(self) -> None:
-        """Redraw the landmark markers after the panes' landmarks changed."""
-        shown = self.show_landmarks
-        for marker in self.markers:
-            if marker is not None and shown:
-                self.vis.remove_geometry(marker, reset_bounding_box=False)
-        self.markers = [self._make_markers(p) for p in self.panes]
-        for marker in self.markers:
-            if marker is not None and shown:
-                self.vis.add_geometry(marker, reset_bounding_box=False)
+        """Redraw the landmarks after the panes' landmarks changed."""
         self._refresh(force=True)
 
     def set_landmarks_visible(self, visible: bool) -> None:
         """Show or hide the landmark markers and names."""
-        if visible == self.show_landmarks:
-            return
-        self.show_landmarks = visible
-        for marker in self.markers:
-            if marker is None:
-                continue
-            if visible:
-                self.vis.add_geometry(marker, reset_bounding_box=False)
-            else:
-                self.vis.remove_geometry(marker, reset_bounding_box=False)
+        self.show_landmarks = bool(visible)
         self._refresh(force=True)
 
     # ----------------------------------------------------------------- overlay
@@ -360,11 +347,14 @@ class ViewerWindow:
                     continue
                 xyz = np.array([pane.landmarks[k] for k in keys]) + pane.offset
                 uv, _ = project(xyz, intrinsic, extrinsic)
-                for key, (u, v) in zip(keys, uv, strict=True):
-                    if np.isfinite(u) and np.isfinite(v):
-                        text = f"{key} {LANDMARK_NAMES[key]}"
-                        dv = _free_row(rects, u, v, text, s)
-                        rects.append(hud.label(ov, text, u, v + dv, s))
+                shown = [(k, u, v) for k, (u, v) in zip(keys, uv, strict=True)
+                         if np.isfinite(u) and np.isfinite(v)]
+                for _, u, v in shown:
+                    rects.append(hud.marker(ov, u, v, s))
+                for key, u, v in shown:
+                    text = f"{key} {LANDMARK_NAMES[key]}"
+                    dv = _free_row(rects, u, v, text, s)
+                    rects.append(hud.label(ov, text, u, v + dv, s))
         rects.extend(self.compose_extra(ov, intrinsic, extrinsic))
         self.overlay_rects = [(max(r[0], 0), max(r[1], 0), min(r[2], width - 1),
                                min(r[3], height - 1)) for r in rects]
@@ -384,13 +374,9 @@ class ViewerWindow:
         self._last_camera = key
         if len(self.panes) > 1:
             self._place(extrinsic[0, :3])
-            for pane, cloud, marker in zip(self.panes, self.clouds, self.markers, strict=True):
+            for pane, cloud in zip(self.panes, self.clouds, strict=True):
                 cloud.points = _vector(pane.points + pane.offset)
                 self.vis.update_geometry(cloud)
-                if marker is not None:
-                    marker.vertices = _vector(self._marker_base[id(pane)] + pane.offset)
-                    if self.show_landmarks:
-                        self.vis.update_geometry(marker)
         ov = Overlay()
         self.compose(ov, intrinsic, extrinsic)
         px, tris, colors, layers = ov.arrays()
@@ -453,6 +439,13 @@ class ViewerWindow:
         self.vis.update_renderer()
         buffer = np.asarray(self.vis.capture_screen_float_buffer(do_render=True))
         return np.round(np.clip(buffer, 0.0, 1.0) * 255).astype(np.uint8)
+
+    def snapshot(self) -> Rendering:
+        """Render the current view; the image with the camera and overlay layout."""
+        image = self.render()
+        intrinsic, extrinsic = self.camera()
+        return Rendering(image, list(self.overlay_rects), intrinsic, extrinsic,
+                         [p.points + p.offset for p in self.panes])
 
     def save_screenshot(self, path: str | Path) -> Path:
         """Render and write the view as a PNG (atomically)."""
