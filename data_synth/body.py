@@ -156,7 +156,7 @@ def _torso(sk: Skeleton, shape: BodyShape) -> Segment:
     at_p = lambda v: pel + r_p @ (np.asarray(v) * h)  # noqa: E731
     at_t = lambda v: waist + r_t @ (np.asarray(v) * h)  # noqa: E731
     gw = g ** 0.8
-    seg.add(Ellipsoid(at_p([0, -0.006, 0.015]), r_p, np.array([0.086 * hf * gw, 0.056 * g, 0.07]) * h), 0)
+    seg.add(Ellipsoid(at_p([0, -0.006, 0.015]), r_p, np.array([0.093 * hf * gw, 0.056 * g, 0.07]) * h), 0)
     for s in (-1.0, 1.0):  # buttocks
         seg.add(
             Ellipsoid(at_p([s * 0.042 * hf * gw, -0.03 * g, -0.008]), r_p,
@@ -208,7 +208,8 @@ def _leg(sk: Skeleton, shape: BodyShape, side: str) -> tuple[Segment, Segment]:
     hip, knee, ankle = (sk.joints[f"{j}_{side}"] for j in ("hip", "knee", "ankle"))
     foot = sk.dirs[f"foot_{side}"]
     thigh = Segment(f"{side}_thigh")
-    thigh.add(RoundCone(hip, knee, 0.05 * h * g ** 0.9, 0.033 * h * g ** 0.6), 0)
+    top = hip + unit(knee - hip) * 0.02 * h  # the thigh's top sphere stays inside the hip
+    thigh.add(RoundCone(top, knee, 0.05 * h * g ** 0.9, 0.033 * h * g ** 0.6), 0)
     lower = Segment(f"{side}_lower_leg")
     shank = unit(ankle - knee)
     lower.add(RoundCone(knee, ankle, 0.032 * h * g ** 0.6, 0.02 * h * g ** 0.4), 0)

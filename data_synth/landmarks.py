@@ -100,7 +100,7 @@ def compute_landmarks(
     lateral = sk.rotations["pelvis"][:, 0]
     half = 0.5 * np.linalg.norm(j["hip_left"] - j["hip_right"])
     between = (labels == PART_IDS["lower_torso"]) & (
-        np.abs((vertices - j["pelvis"]) @ lateral) < 0.5 * half
+        np.abs((vertices - j["pelvis"]) @ lateral) < 0.25 * half
     )
     if between.any():
         cand = vertices[between]
