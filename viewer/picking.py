@@ -131,6 +131,8 @@ class PickWindow(ViewerWindow):
         Passed to :class:`ViewerWindow`.
     """
 
+    warn_unlabelled = False  # picking on a raw scan is the usual case
+
     def __init__(self, pane: Pane, keys=LANDMARK_KEYS, radius_px: float = 8.0, **kwargs) -> None:
         self.picker = LandmarkPicker(keys, initial=pane.landmarks)
         self.radius_px = radius_px
@@ -143,7 +145,7 @@ class PickWindow(ViewerWindow):
         super().__init__([pane], **kwargs)
         self.vis.register_mouse_move_callback(self._on_move)
         self.vis.register_mouse_button_callback(self._on_button)
-        log.info("next: %s", self.picker.prompt())
+        self._announced = False
 
     # ----------------------------------------------------------------- overlay
 
@@ -187,6 +189,7 @@ class PickWindow(ViewerWindow):
         index = pick_point(pane.points, (u, v), intrinsic, extrinsic, self.radius_px)
         if index < 0:
             self.message = f"no point under the click at ({u:.0f}, {v:.0f}); try again"
+            log.info("%s", self.message)
             self._refresh(force=True)
             return None
         key = self.picker.pick(pane.points[index], int(np.flatnonzero(pane.finite)[index]))
@@ -215,6 +218,12 @@ class PickWindow(ViewerWindow):
     def _landmarks_changed(self) -> None:
         self.rebuild_markers()
         log.info("next: %s", self.picker.prompt())
+
+    def _on_tick(self, vis) -> bool:
+        if not self._announced:  # the window is up and listening
+            self._announced = True
+            log.info("window open; next: %s", self.picker.prompt())
+        return super()._on_tick(vis)
 
     # ----------------------------------------------------------------- mouse
 

@@ -134,6 +134,9 @@ class ViewerWindow:
         Show the landmark markers and names at first.
     """
 
+    #: say so in the window when a pane has no part labels to colour by.
+    warn_unlabelled = True
+
     def __init__(
         self,
         panes: list[Pane],
@@ -288,7 +291,7 @@ class ViewerWindow:
                 mode = fallback
         if mode == "parts":
             unlabelled = [p.title for p in self.panes if p.labels is None]
-            if unlabelled and not self.message:
+            if unlabelled and not self.message and self.warn_unlabelled:
                 self.message = f"{unlabelled[0]} has no part labels"
         self.mode = mode
         self._colour_clouds()
