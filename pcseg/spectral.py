@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import sparse
 from scipy.sparse.linalg import ArpackNoConvergence, eigsh
+from threadpoolctl import threadpool_limits
 
 from .errors import InputError, PcsegError
 from .laplacian import laplacian
@@ -37,6 +38,7 @@ def eigenpairs(
     n_eigs: int = DEFAULT_N_EIGS,
     *,
     tol: float = 1e-6,
+    blas_threads: int | None = 1,
     diagnostics: dict | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Smallest eigenpairs of the generalised problem ``L phi = lambda M phi``.
@@ -51,6 +53,10 @@ def eigenpairs(
         Number of eigenpairs (at most n - 1).
     tol : float
         ARPACK relative tolerance.
+    blas_threads : int or None
+        BLAS threads while ARPACK runs (None: leave as is). ARPACK's
+        level-2 BLAS gains nothing from threads, and on a busy 2-core machine
+        OpenBLAS's spinning threads made it 7-15x slower (measured).
     diagnostics : dict, optional
         Receives the solver used and any fallback taken.
 
@@ -83,17 +89,18 @@ def eigenpairs(
     scale = float(L.diagonal().mean() / M.diagonal().mean())
     sigma = -1e-6 * scale
     diag["solver"] = "eigsh_shift_invert"
-    try:
-        evals, evecs = eigsh(L, k=k, M=M, sigma=sigma, which="LM", tol=tol)
-    except (ArpackNoConvergence, RuntimeError) as exc:
-        log.warning("eigsh did not converge (%s); retrying with a larger Krylov space", exc)
-        diag["fallback"] = f"eigsh retry with ncv={min(n - 1, 4 * k + 1)} after: {exc}"
+    with threadpool_limits(limits=blas_threads, user_api="blas"):
         try:
-            evals, evecs = eigsh(
-                L, k=k, M=M, sigma=sigma, which="LM", tol=tol, ncv=min(n - 1, 4 * k + 1), maxiter=n * 20
-            )
-        except (ArpackNoConvergence, RuntimeError) as exc2:  # pragma: no cover - rare
-            raise PcsegError(f"eigensolver failed on a {n}-point Laplacian: {exc2}") from exc2
+            evals, evecs = eigsh(L, k=k, M=M, sigma=sigma, which="LM", tol=tol)
+        except (ArpackNoConvergence, RuntimeError) as exc:
+            log.warning("eigsh did not converge (%s); retrying with a larger Krylov space", exc)
+            diag["fallback"] = f"eigsh retry with ncv={min(n - 1, 4 * k + 1)} after: {exc}"
+            try:
+                evals, evecs = eigsh(
+                    L, k=k, M=M, sigma=sigma, which="LM", tol=tol, ncv=min(n - 1, 4 * k + 1), maxiter=n * 20
+                )
+            except (ArpackNoConvergence, RuntimeError) as exc2:  # pragma: no cover - rare
+                raise PcsegError(f"eigensolver failed on a {n}-point Laplacian: {exc2}") from exc2
     order = np.argsort(evals)
     evals = np.maximum(evals[order], 0.0)
     evecs = evecs[:, order]
