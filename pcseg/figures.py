@@ -13,7 +13,14 @@ import numpy as np
 
 from .parts import PART_NAMES, PALETTE, label_colors
 
-__all__ = ["body_view_frame", "project", "draw_labels", "comparison_figure", "legend_handles"]
+__all__ = [
+    "body_view_frame",
+    "project",
+    "draw_labels",
+    "comparison_figure",
+    "segmentation_report",
+    "legend_handles",
+]
 
 _AXES = {"x": 0, "y": 1, "z": 2}
 
@@ -147,6 +154,66 @@ def comparison_figure(
     if title:
         fig.suptitle(title, fontsize=10)
     fig.tight_layout(rect=(0.03, 0.04, 1, 0.97 if title else 1))
+    path = Path(path)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, dpi=110, format="png")
+    plt.close(fig)
+    return path
+
+
+def segmentation_report(
+    points: np.ndarray,
+    labels: np.ndarray,
+    landmarks: dict[str, np.ndarray],
+    frame,
+    path: str | Path,
+    title: str | None = None,
+    candidates: np.ndarray | None = None,
+) -> Path:
+    """A result seen from the front and the side, landmarks marked and named.
+
+    Parameters
+    ----------
+    points : (n, 3) float
+        The scan.
+    labels : (n,) int
+        Part id per point.
+    landmarks : dict of str to (3,) float
+        ``fp1`` ... ``fp13``.
+    frame : tuple of (3,) float
+        ``(up, left, front)`` from :func:`body_view_frame`.
+    path : path
+        PNG to write (atomically).
+    title : str, optional
+    candidates : (c, 3) float, optional
+        HKS feature points, drawn as small black dots.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    from .io import atomic_path
+    from .parts import LANDMARK_NAMES
+
+    fig, axes = plt.subplots(1, 2, figsize=(9, 7))
+    for ax, view in zip(axes, ("front", "side")):
+        draw_labels(ax, points, labels, frame, view, max_points=40000, size=1.0,
+                    title=f"{view} view")
+        if candidates is not None and len(candidates):
+            xy, _ = project(np.asarray(candidates), frame, view)
+            ax.scatter(xy[:, 0], xy[:, 1], s=6, c="black", marker=".", linewidths=0)
+        for key, xyz in landmarks.items():
+            xy, _ = project(np.asarray(xyz)[None], frame, view)
+            ax.scatter(xy[:, 0], xy[:, 1], s=40, facecolors="white", edgecolors="black",
+                       linewidths=1.2, zorder=5)
+            if view == "front":
+                ax.annotate(f"{key} {LANDMARK_NAMES[key]}", xy[0], xytext=(5, 3),
+                            textcoords="offset points", fontsize=6.5, zorder=6)
+    fig.legend(handles=legend_handles()[1:], loc="lower center", ncol=4, fontsize=7, frameon=False)
+    if title:
+        fig.suptitle(title, fontsize=10)
+    fig.tight_layout(rect=(0, 0.08, 1, 0.96 if title else 1))
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")

@@ -63,8 +63,8 @@ def geodesic_graph(
     points: np.ndarray,
     k: int = 10,
     max_normal_cosine: float = 0.5,
-    max_length_ratio: float = 3.0,
-    max_variation: float = 0.025,
+    max_length_ratio: float = 2.0,
+    max_variation: float = np.inf,
 ) -> sparse.csr_matrix:
     """Symmetric kNN graph with Euclidean edge lengths, contact edges removed.
 

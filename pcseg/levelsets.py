@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-__all__ = ["Rings", "level_set_rings", "bend_angles", "first_jump"]
+__all__ = ["Rings", "level_set_rings", "bend_angles", "first_jump", "spreading_onset"]
 
 
 @dataclass
@@ -136,4 +136,44 @@ def first_jump(radii: np.ndarray, start: int, ratio: float, sustain: int = 2) ->
         window = radii[i : i + sustain]
         if np.all(np.isfinite(window)) and np.all(window > ratio * limb):
             return i
+    return None
+
+
+def spreading_onset(radii: np.ndarray, step: float, start: int, slope: float = 0.3,
+                    half_width: int = 2, sustain: int = 3) -> int | None:
+    """First ring from ``start`` on where the rings start spreading like a disc.
+
+    Along a limb the ring radius barely changes with distance; once the
+    wavefront spills onto the torso it grows about as fast as the distance
+    itself. The onset is the first ring whose radius slope (a central
+    difference over ``half_width`` rings each side) exceeds ``slope`` for
+    ``sustain`` rings in a row.
+
+    Parameters
+    ----------
+    radii : (b,) float
+        Ring radii (NaN for empty rings).
+    step : float
+        Ring width, same units as ``radii``.
+    start : int
+        First ring allowed.
+    slope : float
+        Radius growth per unit distance that counts as spreading.
+    half_width : int
+    sustain : int
+
+    Returns
+    -------
+    index : int or None
+    """
+    r = np.asarray(radii, dtype=float)
+    b = len(r)
+    grow = np.full(b, np.nan)
+    h = half_width
+    grow[h : b - h] = (r[2 * h :] - r[: b - 2 * h]) / (2 * h * step)
+    run = 0
+    for i in range(max(start, h), b - h):
+        run = run + 1 if np.isfinite(grow[i]) and grow[i] > slope else 0
+        if run == sustain:
+            return i - sustain + 1
     return None

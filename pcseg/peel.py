@@ -19,12 +19,16 @@ tip's geodesic Voronoi cell, so hands held together do not trade arms.
 
 from __future__ import annotations
 
+import logging
+
 import numpy as np
 from scipy import sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
 from .parts import BACKGROUND, PART_BOUNDING_LANDMARKS
+
+log = logging.getLogger(__name__)
 
 __all__ = ["anchor_ring", "peel", "peel_parts", "split_head", "fill_unlabelled", "LIMB_AND_TORSO_ORDER"]
 
@@ -62,16 +66,32 @@ def anchor_ring(points: np.ndarray, centre: np.ndarray, tree: cKDTree | None = N
 
 
 def _subgraph_distances(graph: sparse.csr_matrix, alive: np.ndarray, sources: np.ndarray) -> np.ndarray:
-    """Geodesic distance from the nearest of ``sources`` within the ``alive`` nodes; (w,) float."""
+    """Geodesic distance from the nearest of ``sources`` within the ``alive`` nodes; (w,) float.
+
+    Sources that an earlier part took, or that the cut left stranded on a
+    crumb of the remaining body, are replaced by the node of the remaining
+    body's largest piece nearest to them (on the whole graph).
+    """
     sub_nodes = np.flatnonzero(alive)
+    out = np.full(len(alive), np.inf)
+    if len(sub_nodes) == 0:
+        return out
     local = -np.ones(len(alive), dtype=np.int64)
     local[sub_nodes] = np.arange(len(sub_nodes))
+    sub = graph[sub_nodes][:, sub_nodes]
+    _, comp = csgraph.connected_components(sub, directed=False)
+    main = np.bincount(comp).argmax()
     src = local[sources]
     src = src[src >= 0]
-    out = np.full(len(alive), np.inf)
+    src = src[comp[src] == main]
     if len(src) == 0:
-        return out
-    sub = graph[sub_nodes][:, sub_nodes]
+        around = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True)
+        allowed = np.zeros(len(alive), dtype=bool)
+        allowed[sub_nodes[comp == main]] = True
+        around[~allowed] = np.inf
+        if not np.isfinite(around).any():
+            return out
+        src = local[[int(np.argmin(around))]]
     out[sub_nodes] = csgraph.dijkstra(sub, directed=False, indices=src, min_only=True)
     return out
 
@@ -112,6 +132,7 @@ def peel_parts(
         reach = d[rings[proximal]]
         reach = reach[np.isfinite(reach)]
         if len(reach) == 0:
+            log.debug("part %d: %s unreachable from %s; nothing cut", part, proximal, distal)
             continue  # the proximal landmark is cut off: nothing sensible to take
         take = remaining & (d < float(np.median(reach)))
         if distal in TIP_KEYS:
@@ -123,6 +144,7 @@ def peel_parts(
                 take &= d <= _subgraph_distances(graph, remaining, other)
         labels[take] = part
         remaining &= ~take
+        log.debug("part %d: radius %.3f, %d nodes", part, float(np.median(reach)), int(take.sum()))
 
 
 def split_head(

@@ -1,0 +1,450 @@
+"""Choosing the 13 semantic landmarks of Table 1 automatically.
+
+The paper picks its 13 semantic points by hand from the HKS candidates; here
+they are found from the body's geodesic structure, on working points in
+metres with +z up (see :mod:`pcseg.prepare`):
+
+1. *Extremities.* The five candidates of largest average geodesic distance,
+   mutually far apart, are the tips of the head, hands and feet.
+2. *Which is which.* Each tip moves to the far end of its protrusion; the
+   feet are the two lowest tips, the head the highest of the rest unless a
+   much thinner tip rises above it (a raised hand), the hands the other two.
+3. *Limbs.* From each tip, level-set rings of geodesic distance trace the limb
+   (:mod:`pcseg.levelsets`): the ring radius jumps where the limb joins the
+   torso (its root: underarm, crotch), and the axis bends at the elbow or
+   knee; a straight limb puts the joint at its anthropometric share of the
+   tip-to-root length.
+4. *Left and right.* Feet point forward: the toe tips lie in front of the
+   ankles, which gives the facing direction, and the person's left is
+   ``up x front``. A limb's side is the side of its root, not of its tip, so
+   crossed arms keep their names.
+5. *Torso.* The perineum is the lowest torso point equidistant from both
+   feet; the neck the base of the narrowest ring below the head; the waist
+   line point the centre of the narrowest torso slice between them.
+"""
+
+from __future__ import annotations
+
+import logging
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy import sparse
+from scipy.sparse import csgraph
+
+from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreading_onset
+
+__all__ = [
+    "LimbProfile",
+    "choose_extremities",
+    "refine_tips",
+    "tip_thickness",
+    "identify_extremities",
+    "limb_profile",
+    "facing_direction",
+    "perineum_node",
+    "neck_centre",
+    "waist_centre",
+    "JOINT_SHARE",
+]
+
+log = logging.getLogger(__name__)
+
+#: tip-to-joint share of the tip-to-root geodesic length of a straight limb,
+#: from segment lengths as fractions of stature (Drillis & Contini): arm =
+#: hand 0.108 + forearm 0.146 over + upper arm 0.186; leg = foot-to-ankle
+#: 0.12 + shank 0.246 over + thigh to crotch 0.185.
+JOINT_SHARE = {"arm": 0.58, "leg": 0.665}
+
+#: a limb axis that turns by more than this (radians) is bent at that ring.
+BEND_THRESHOLD = np.radians(30.0)
+
+RING_STEP = 0.02  # metres
+#: shortest tip-to-root length of a limb, metres (a small adult's hand+forearm,
+#: or foot+shank); roots are not searched nearer the tip.
+MIN_ROOT_DISTANCE = {"arm": 0.30, "leg": 0.40}
+MAX_LIMB_LENGTH = {"arm": 1.1, "leg": 1.4}
+#: limb radii between the root and where the rings visibly spread: an arm
+#: meets the torso in a tilted ring (armpit first), a leg at the crotch only
+#: after the outer hip has started to spread, so nothing is taken back there.
+ROOT_BACKOFF = {"arm": 1.0, "leg": 0.0}
+
+
+@dataclass
+class LimbProfile:
+    """What the rings from one tip say about its limb.
+
+    Attributes
+    ----------
+    tip : int
+        Node of the tip.
+    root_ring : (r,) int
+        Nodes of the last limb ring before the torso.
+    root_distance : float
+        Geodesic distance from the tip to the root ring, metres.
+    root_centre : (3,) float
+        Centre of the root ring (shoulder or hip side).
+    joint : (3,) float
+        Elbow or knee centre.
+    joint_from_bend : bool
+        Whether the joint was found from a bend (else from the share).
+    root_jump : float
+        How many times thicker the torso ring is than the limb (confidence cue).
+    rings : Rings
+    """
+
+    tip: int
+    root_ring: np.ndarray
+    root_distance: float
+    root_centre: np.ndarray
+    joint: np.ndarray
+    joint_from_bend: bool
+    root_jump: float
+    rings: Rings = field(repr=False)
+
+
+def _average_geodesic(graph: sparse.csr_matrix, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    d = csgraph.dijkstra(graph, directed=False, indices=nodes)
+    finite = np.where(np.isfinite(d), d, np.nan)
+    return np.nanmean(finite, axis=1), d
+
+
+def choose_extremities(
+    graph: sparse.csr_matrix,
+    candidates: np.ndarray,
+    n: int = 5,
+    min_separation: float = 0.35,
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Pick ``n`` extremity tips among candidates by average geodesic distance.
+
+    Parameters
+    ----------
+    graph : (w, w) sparse matrix
+        Surface graph, metres.
+    candidates : (c,) int
+        Candidate nodes (HKS feature points, possibly with more).
+    n : int
+        Tips to pick.
+    min_separation : float
+        Tips are at least this far apart geodesically (metres).
+
+    Returns
+    -------
+    tips : (n,) int
+        Chosen nodes, most extreme first (fewer if the candidates run out).
+    distances : (n, w) float
+        Geodesic distance from each tip to every node.
+    agd : (n,) float
+        Average geodesic distance of each tip.
+    """
+    candidates = np.unique(np.asarray(candidates, dtype=np.int64))
+    agd, d = _average_geodesic(graph, candidates)
+    order = np.argsort(-np.nan_to_num(agd, nan=-np.inf))
+    chosen: list[int] = []
+    for i in order:
+        if len(chosen) == n:
+            break
+        if all(d[j, candidates[i]] >= min_separation for j in chosen):
+            chosen.append(i)
+    chosen_arr = np.asarray(chosen, dtype=np.int64)
+    return candidates[chosen_arr], d[chosen_arr], agd[chosen_arr]
+
+
+def refine_tips(graph: sparse.csr_matrix, tips: np.ndarray, tip_distances: np.ndarray,
+                radius: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
+    """Move each tip to the extremity proper: the point of its neighbourhood farthest from the body.
+
+    A protrusion's HKS maximum can sit on its side (the heel, the back of the
+    hand); SPEC's hand and foot are the far tip (middle finger, longest toe).
+    "Far" is measured from the body's geodesic centre, the node whose summed
+    distance to all tips is smallest.
+
+    Parameters
+    ----------
+    graph : (w, w) sparse matrix
+    tips : (t,) int
+    tip_distances : (t, w) float
+        Geodesic distances from each tip.
+    radius : float
+        Metres around each tip searched.
+
+    Returns
+    -------
+    tips : (t,) int
+        Refined tips.
+    distances : (t, w) float
+        Geodesic distances from the refined tips.
+    """
+    total = np.where(np.isfinite(tip_distances), tip_distances, np.nan).sum(axis=0)
+    total[~np.all(np.isfinite(tip_distances), axis=0)] = np.inf
+    centre = int(np.argmin(total))
+    from_centre = csgraph.dijkstra(graph, directed=False, indices=centre)
+    refined = []
+    for t in range(len(tips)):
+        near = np.flatnonzero(tip_distances[t] < radius)
+        far = np.where(np.isfinite(from_centre[near]), from_centre[near], -np.inf)
+        refined.append(int(near[np.argmax(far)]) if len(near) else int(tips[t]))
+    refined = np.asarray(refined, dtype=np.int64)
+    return refined, csgraph.dijkstra(graph, directed=False, indices=refined)
+
+
+def tip_thickness(points: np.ndarray, tip_distances: np.ndarray, lo: float = 0.06,
+                  hi: float = 0.14) -> np.ndarray:
+    """Median ring radius of each tip's protrusion between ``lo`` and ``hi`` metres from it.
+
+    A head is about 8 cm in radius there, a hand or foot 2-5 cm.
+
+    Returns
+    -------
+    thickness : (t,) float
+    """
+    out = []
+    for d in tip_distances:
+        rings = level_set_rings(points, d, RING_STEP, hi)
+        sel = rings.distance >= lo
+        out.append(float(np.nanmedian(rings.radii[sel])) if np.any(rings.counts[sel]) else 0.0)
+    return np.asarray(out)
+
+
+def identify_extremities(points: np.ndarray, tips: np.ndarray, tip_distances: np.ndarray,
+                         up: np.ndarray) -> tuple[dict[str, object], float]:
+    """Name five tips head, hands and feet.
+
+    The feet are the two lowest tips (standing, walking, sitting and squatting
+    alike). Of the other three the head is the highest, unless a tip above it
+    is much thinner than another (a raised hand over the head): then the
+    thickest. Geodesic distances between tips are not used here: a hand
+    resting on the thigh makes them lie.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    tips : (5,) int
+    tip_distances : (5, w) float
+    up : (3,) float
+
+    Returns
+    -------
+    roles : dict
+        ``{"head": i, "hands": (i, j), "feet": (k, l)}``, indices into ``tips``.
+    confidence : float
+        In [0, 1]: how clearly the feet are lowest and the head stands out.
+    """
+    height = points[tips] @ up
+    order = np.argsort(height)
+    feet = (int(order[0]), int(order[1]))
+    upper = [int(i) for i in order[2:]]
+    thick = tip_thickness(points, tip_distances[upper])
+    highest = int(np.argmax(height[upper]))
+    thickest = int(np.argmax(thick))
+    head_slot = highest
+    if thick[highest] < 0.6 * thick[thickest]:
+        head_slot = thickest
+    head = upper[head_slot]
+    hands = tuple(i for i in upper if i != head)
+    others = sorted(thick[k] for k in range(3) if k != head_slot)
+    feet_gap = (height[order[2]] - height[order[1]]) / max(np.ptp(height), 1e-9)
+    thick_margin = (thick[head_slot] - others[-1]) / max(thick[head_slot], 1e-9)
+    confidence = float(np.clip(min(feet_gap / 0.2, thick_margin / 0.3), 0.0, 1.0))
+    return {"head": head, "hands": hands, "feet": feet}, confidence
+
+
+def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) -> LimbProfile:
+    """Root and joint of one limb from the rings around its tip.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+        Working points, metres.
+    distance : (w,) float
+        Geodesic distance from ``tip``.
+    tip : int
+    kind : {"arm", "leg"}
+
+    Returns
+    -------
+    profile : LimbProfile
+    """
+    rings = level_set_rings(points, distance, RING_STEP, MAX_LIMB_LENGTH[kind])
+    start = int(MIN_ROOT_DISTANCE[kind] / RING_STEP)
+    onset = spreading_onset(rings.radii, RING_STEP, start)
+    if onset is None:  # no clear torso: take the ring where the radius grows most
+        grow = np.diff(np.nan_to_num(rings.radii, nan=0.0))
+        onset = int(start + np.argmax(grow[start:]) + 1) if len(grow) > start else len(rings.radii) - 1
+    limb_radius = float(np.nanmedian(rings.radii[1:onset])) if onset > 1 else RING_STEP
+    # the spreading shows about one limb radius past the junction
+    back = int(round(ROOT_BACKOFF[kind] * limb_radius / RING_STEP))
+    root = int(np.clip(onset - back, 1, len(rings.radii) - 1))
+    far = min(onset + 5, len(rings.radii) - 1)
+    root_jump = float(rings.radii[far] / limb_radius) if limb_radius > 0 else 1.0
+    root_distance = float(rings.distance[root])
+    # the joint: a clear bend of the axis, else the anthropometric share
+    lo, hi = int(0.35 * root), int(0.85 * root)
+    span = max(2, int(0.08 / RING_STEP))
+    angles = bend_angles(rings.centres[: root + 1], span)
+    window = angles[lo : hi + 1] if hi > lo else np.array([])
+    from_bend = bool(len(window) and np.nanmax(np.nan_to_num(window, nan=0.0)) > BEND_THRESHOLD)
+    if from_bend:
+        joint_ring = lo + int(np.nanargmax(np.nan_to_num(window, nan=-1.0)))
+    else:
+        joint_ring = int(round(JOINT_SHARE[kind] * root_distance / RING_STEP))
+    joint_ring = int(np.clip(joint_ring, 1, root))
+    joint = _ring_centre(rings, joint_ring)
+    return LimbProfile(
+        tip=int(tip), root_ring=rings.members(root), root_distance=root_distance,
+        root_centre=_ring_centre(rings, root), joint=joint, joint_from_bend=from_bend,
+        root_jump=root_jump, rings=rings,
+    )
+
+
+def _ring_centre(rings: Rings, i: int) -> np.ndarray:
+    """Centre of ring ``i``, or of the nearest non-empty ring."""
+    valid = np.flatnonzero(rings.counts > 0)
+    j = valid[np.argmin(np.abs(valid - i))]
+    return rings.centres[j].copy()
+
+
+def facing_direction(points: np.ndarray, feet: list[LimbProfile], up: np.ndarray) -> tuple[np.ndarray, float]:
+    """The direction the person faces, from the feet pointing forward.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    feet : list of LimbProfile
+        The two legs, profiled from the toe tips.
+    up : (3,) float
+        Unit up vector.
+
+    Returns
+    -------
+    front : (3,) float
+        Horizontal unit vector.
+    confidence : float
+        In [0, 1]: agreement and length of the two feet's cues.
+    """
+    cues = []
+    for leg in feet:
+        rings = leg.rings
+        # the ankle region: rings 0.16-0.26 m from the toe tip
+        sel = [i for i in range(len(rings.distance)) if 0.16 <= rings.distance[i] <= 0.26 and rings.counts[i]]
+        if not sel:
+            continue
+        ankle = np.nanmean(rings.centres[sel], axis=0)
+        v = points[leg.tip] - ankle
+        v -= (v @ up) * up
+        cues.append(v)
+    if not cues:
+        return np.array([1.0, 0.0, 0.0]), 0.0
+    total = np.sum(cues, axis=0)
+    norm = np.linalg.norm(total)
+    if norm == 0:
+        return np.array([1.0, 0.0, 0.0]), 0.0
+    front = total / norm
+    agreement = 1.0
+    if len(cues) == 2:
+        a, b = (c / max(np.linalg.norm(c), 1e-9) for c in cues)
+        agreement = float(np.clip(a @ b, 0.0, 1.0))
+    length = float(np.clip(np.mean([np.linalg.norm(c) for c in cues]) / 0.08, 0.0, 1.0))
+    return front, agreement * length
+
+
+def perineum_node(points: np.ndarray, d_left: np.ndarray, d_right: np.ndarray,
+                  root_left: float, root_right: float, up: np.ndarray,
+                  tolerance: float = 0.03) -> int:
+    """The crotch: the lowest torso point equally far from both feet.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    d_left, d_right : (w,) float
+        Geodesic distances from the two toe tips.
+    root_left, root_right : float
+        Tip-to-root distances of the two legs (points nearer belong to the legs).
+    up : (3,) float
+    tolerance : float
+        Metres of |d_left - d_right| still counted as equidistant.
+
+    Returns
+    -------
+    node : int
+    """
+    finite = np.isfinite(d_left) & np.isfinite(d_right)
+    torso = finite & (d_left >= 0.9 * root_left) & (d_right >= 0.9 * root_right)
+    mid = torso & (np.abs(d_left - d_right) < tolerance)
+    if not mid.any():
+        mid = torso if torso.any() else finite
+    height = points @ up
+    idx = np.flatnonzero(mid)
+    return int(idx[np.argmin(height[idx])])
+
+
+def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
+    """Centre of the cross-section at the base of the neck, from the head's rings.
+
+    Down from the top of the head the rings narrow to the neck and widen
+    sharply at the shoulders; the neck base is the last ring before that.
+
+    Returns
+    -------
+    centre : (3,) float
+    ring : (r,) int
+        Nodes of the neck-base ring.
+    confidence : float
+    """
+    rings = level_set_rings(points, d_head, RING_STEP, 0.6)
+    radii = rings.radii
+    search = np.flatnonzero((rings.distance >= 0.12) & (rings.distance <= 0.40))
+    narrow = int(search[np.nanargmin(radii[search])])
+    jump = first_jump(radii, narrow + 1, 1.5, sustain=2)
+    if jump is None:
+        jump = min(narrow + 3, len(radii) - 1)
+    base = max(jump - 1, narrow)
+    confidence = float(np.clip((radii[jump] / radii[narrow] - 1.0) / 1.0, 0.0, 1.0))
+    return _ring_centre(rings, base), rings.members(base), confidence
+
+
+def waist_centre(points: np.ndarray, torso: np.ndarray, perineum: np.ndarray, neck: np.ndarray,
+                 lo: float = 0.2, hi: float = 0.6, n_slices: int = 21) -> tuple[np.ndarray, float]:
+    """Centre of the narrowest torso slice between perineum and neck.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    torso : (w,) bool
+        Torso points (limbs already peeled).
+    perineum, neck : (3,) float
+    lo, hi : float
+        Searched share of the perineum-to-neck axis.
+    n_slices : int
+
+    Returns
+    -------
+    centre : (3,) float
+    confidence : float
+        How much narrower the waist is than the widest searched slice.
+    """
+    axis = neck - perineum
+    length = np.linalg.norm(axis)
+    axis = axis / length
+    t = (points[torso] - perineum) @ axis / length
+    pts = points[torso]
+    half = 0.5 * (hi - lo) / (n_slices - 1)
+    best, best_r, radii = None, np.inf, []
+    for s in np.linspace(lo, hi, n_slices):
+        sel = np.abs(t - s) < half
+        if sel.sum() < 10:
+            radii.append(np.nan)
+            continue
+        slab = pts[sel]
+        centre = slab.mean(axis=0)
+        flat = slab - centre
+        flat -= np.outer(flat @ axis, axis)
+        r = float(np.mean(np.linalg.norm(flat, axis=1)))
+        radii.append(r)
+        if r < best_r:
+            best_r, best = r, centre
+    if best is None:
+        return perineum + 0.37 * (neck - perineum), 0.0
+    r = np.asarray(radii)
+    confidence = float(np.clip((np.nanmax(r) / best_r - 1.0) / 0.2, 0.0, 1.0))
+    return best, confidence

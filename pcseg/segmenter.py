@@ -1,0 +1,244 @@
+"""The method of the paper, end to end: HKS feature points -> 13 landmarks -> peeling.
+
+:class:`Segmenter` has the scikit-learn face that the k-means baseline has
+(parameters in ``__init__``, work in ``fit``, results in ``labels_``), so the
+CLI and :mod:`pcseg.evaluation` treat both alike. All geometry runs on the
+working subsample in canonical metres (+z up, :mod:`pcseg.prepare`); labels
+and landmarks are carried back to every input point and to input coordinates.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+
+import numpy as np
+from scipy.spatial import cKDTree
+
+from .errors import InputError
+from .features import DEFAULT_TARGET_POINTS, detect_features
+from .geodesic import geodesic_distances, geodesic_graph, largest_components
+from .landmarks import (
+    choose_extremities,
+    facing_direction,
+    identify_extremities,
+    limb_profile,
+    neck_centre,
+    perineum_node,
+    refine_tips,
+    waist_centre,
+)
+from .parts import BACKGROUND, LANDMARK_KEYS
+from .peel import anchor_ring, fill_unlabelled, peel_parts, split_head
+
+__all__ = ["Segmenter", "segment"]
+
+log = logging.getLogger(__name__)
+
+UP = np.array([0.0, 0.0, 1.0])
+
+#: landmarks that lie on the surface (the others are joint or section centres).
+SURFACE_LANDMARKS = ("fp1", "fp3", "fp4", "fp6", "fp7", "fp9", "fp11")
+#: the tips: (left key, right key) per limb kind.
+TIPS = {"arm": ("fp1", "fp4"), "leg": ("fp7", "fp9")}
+JOINTS = {"arm": ("fp2", "fp5"), "leg": ("fp8", "fp10")}
+
+
+class Segmenter:
+    """Segment a human scan into the 11 parts of Table 2 with 13 landmarks.
+
+    Parameters
+    ----------
+    units : str or float, optional
+        Input units (``"m"``, ``"cm"``, ``"mm"`` or metres per unit); guessed when None.
+    up : str, optional
+        Input up axis (``"x"``, ``"y"``, ``"z"``, optionally ``"-"``-prefixed); guessed when None.
+    landmarks : dict of str to (3,) float, optional
+        User landmarks in input coordinates overriding the automatic ones
+        (any subset of ``fp1`` ... ``fp13``), as the paper's user interaction.
+    k, l : int
+        DHKS neighbours and points kept per diffusion time (paper: 5 and 50).
+    target_points : int
+        Size of the working subsample.
+
+    Attributes
+    ----------
+    labels_ : (n,) int64
+        Part id per input point (0 for background).
+    landmarks_ : dict of str to (3,) float
+        The 13 landmarks, input coordinates.
+    confidence_ : dict of str to float
+        Per-landmark confidence in [0, 1] (1 for user landmarks).
+    candidates_ : (c, 3) float
+        HKS feature points, input coordinates.
+    diagnostics_ : dict
+        Timings, choices and fallbacks.
+    """
+
+    label_kind = "parts"
+    name = "segment"
+
+    def __init__(self, units=None, up=None, landmarks=None, k: int = 5, l: int = 50,
+                 target_points: int = DEFAULT_TARGET_POINTS):
+        self.units = units
+        self.up = up
+        self.landmarks = landmarks
+        self.k = k
+        self.l = l
+        self.target_points = target_points
+
+    def fit(self, points: np.ndarray, faces: np.ndarray | None = None) -> "Segmenter":
+        """Segment ``points`` (n, 3) (with ``faces`` (m, 3) for a mesh)."""
+        start = time.perf_counter()
+        feats = detect_features(points, faces, units=self.units, up=self.up, k=self.k, l=self.l,
+                                target_points=self.target_points)
+        prepared = feats.prepared
+        work = prepared.working_points
+        t_features = time.perf_counter()
+        graph = geodesic_graph(work)
+        component = largest_components(graph, min_share=0.0)
+        alive = component == 0
+        diagnostics: dict = {"features": feats.diagnostics, "working_points": len(work),
+                             "main_component_share": float(alive.mean())}
+        override = {}
+        if self.landmarks:
+            unknown = set(self.landmarks) - set(LANDMARK_KEYS)
+            if unknown:
+                raise InputError(f"unknown landmark keys: {', '.join(sorted(unknown))}")
+            override = {key: prepared.to_canonical(np.asarray(xyz, float)[None])[0]
+                        for key, xyz in self.landmarks.items()}
+        result = _locate_and_peel(work, graph, alive, feats.candidates, override, diagnostics)
+        labels_w, canonical, confidence = result
+        labels = np.full(prepared.n_input, BACKGROUND, dtype=np.int64)
+        body = prepared.body_mask
+        labels[body] = labels_w[prepared.input_to_working[body]]
+        self.labels_ = labels
+        self.landmarks_ = {key: prepared.to_input(canonical[key][None])[0] for key in LANDMARK_KEYS}
+        self.confidence_ = confidence
+        self.candidates_ = prepared.to_input(work[feats.candidates])
+        diagnostics["timings"] = {"features_s": t_features - start,
+                                  "segment_s": time.perf_counter() - t_features,
+                                  "total_s": time.perf_counter() - start}
+        self.prepared_ = prepared
+        self.features_ = feats
+        self.diagnostics_ = diagnostics
+        return self
+
+
+def segment(points: np.ndarray, faces: np.ndarray | None = None, **params) -> Segmenter:
+    """One call: ``Segmenter(**params).fit(points, faces)``."""
+    return Segmenter(**params).fit(points, faces)
+
+
+# --------------------------------------------------------------------------- the method
+
+
+def _locate_and_peel(work, graph, alive, candidates, override, diagnostics):
+    """Landmarks and labels on the working points; returns (labels (w,), landmarks, confidence)."""
+    tree = cKDTree(work)
+    nearest = lambda xyz: int(tree.query(xyz)[1])  # noqa: E731
+    confidence: dict[str, float] = {}
+    pool = np.asarray(candidates, dtype=np.int64)
+    pool = pool[alive[pool]]
+    tips, tip_d, _ = choose_extremities(graph, pool)
+    if len(tips) < 5:  # HKS missed an extremity: add geodesic far points to the pool
+        extra = _geodesic_far_points(graph, alive, 8)
+        diagnostics["extremity_fallback"] = True
+        log.warning("HKS candidates hold fewer than 5 extremities; adding geodesic far points")
+        tips, tip_d, _ = choose_extremities(graph, np.concatenate([pool, extra]))
+    if len(tips) < 5:
+        raise InputError("could not find five extremities (head, hands, feet) on this body")
+    tips, tip_d = refine_tips(graph, tips, tip_d)
+    roles, role_conf = identify_extremities(work, tips, tip_d, UP)
+    head_top = int(tips[roles["head"]])
+    # user tips replace the automatic tip nearest to them
+    limbs: dict[str, list[int]] = {"arm": [int(tips[i]) for i in roles["hands"]],
+                                   "leg": [int(tips[i]) for i in roles["feet"]]}
+    fixed_sides: dict[str, dict[int, str]] = {"arm": {}, "leg": {}}
+    for kind, (left_key, right_key) in TIPS.items():
+        for key in (left_key, right_key):
+            if key in override:
+                node = nearest(override[key])
+                slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
+                limbs[kind][slot] = node
+                fixed_sides[kind][slot] = key
+    distances = {node: geodesic_distances(graph, node) for kind in limbs for node in limbs[kind]}
+    profiles = {kind: [limb_profile(work, distances[t], t, kind) for t in limbs[kind]]
+                for kind in limbs}
+    front, front_conf = facing_direction(work, profiles["leg"], UP)
+    left = np.cross(UP, front)
+    diagnostics["front"] = front.tolist()
+    positions: dict[str, np.ndarray] = {}
+    named: dict[str, object] = {}
+    for kind, (left_key, right_key) in TIPS.items():
+        pair = profiles[kind]
+        side = [float(p.root_centre @ left) for p in pair]
+        left_slot = int(np.argmax(side))
+        if fixed_sides[kind]:
+            slot, key = next(iter(fixed_sides[kind].items()))
+            left_slot = slot if key == left_key else 1 - slot
+        margin = abs(side[0] - side[1])
+        for slot, key in ((left_slot, left_key), (1 - left_slot, right_key)):
+            named[key] = pair[slot]
+            positions[key] = work[pair[slot].tip]
+            confidence[key] = float(role_conf * min(1.0, front_conf + 0.5) * min(1.0, margin / 0.15))
+    shoulder_mid = 0.5 * (named["fp1"].root_centre + named["fp4"].root_centre)
+    for kind in ("arm", "leg"):
+        for tip_key, joint_key in zip(TIPS[kind], JOINTS[kind]):
+            prof = named[tip_key]
+            positions[joint_key] = prof.joint
+            confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
+    for tip_key, key in (("fp1", "fp3"), ("fp4", "fp6")):
+        prof = named[tip_key]
+        ring = prof.root_ring if len(prof.root_ring) else np.array([prof.tip])
+        radial = np.linalg.norm((work[ring] - shoulder_mid)[:, :2], axis=1)
+        positions[key] = work[ring[np.argmin(work[ring, 2] + radial)]]
+        confidence[key] = confidence[tip_key] * float(np.clip((prof.root_jump - 1.0), 0.0, 1.0))
+    legs = named["fp7"], named["fp9"]
+    per = perineum_node(work, distances[legs[0].tip], distances[legs[1].tip],
+                        legs[0].root_distance, legs[1].root_distance, UP)
+    positions["fp11"] = work[per]
+    confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
+    neck, _, neck_conf = neck_centre(work, geodesic_distances(graph, head_top))
+    positions["fp13"] = neck
+    confidence["fp13"] = role_conf * neck_conf
+    positions.update({k: v for k, v in override.items() if k != "fp12"})
+    for key in override:
+        confidence[key] = 1.0
+
+    # peel the limbs, then find the waist on what is left (the torso and head)
+    rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
+    labels = np.full(len(work), BACKGROUND, dtype=np.int64)
+    remaining = alive.copy()
+    peel_parts(graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]))
+    if "fp12" in override:
+        positions["fp12"] = override["fp12"]
+    else:
+        positions["fp12"], confidence["fp12"] = waist_centre(
+            work, remaining, positions["fp11"], positions["fp13"])
+    rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
+    peel_parts(graph, rings, (9,), labels, remaining)
+    split_head(graph, rings, np.array([head_top]), labels, remaining)
+    labels = fill_unlabelled(work, labels)
+    diagnostics["head_top"] = work[head_top].tolist()
+    return labels, positions, {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS}
+
+
+def _anchor(work, tree, key, xyz, nearest):
+    if key in SURFACE_LANDMARKS:
+        return np.array([nearest(xyz)])
+    return anchor_ring(work, xyz, tree)
+
+
+def _geodesic_far_points(graph, alive, n):
+    """``n`` nodes by farthest-point sampling in the geodesic metric; (n,) int."""
+    start = int(np.flatnonzero(alive)[0])
+    d = geodesic_distances(graph, start)
+    chosen = []
+    far = np.where(alive & np.isfinite(d), d, -1)
+    for _ in range(n):
+        node = int(np.argmax(far))
+        chosen.append(node)
+        d_new = geodesic_distances(graph, node)
+        far = np.minimum(far, np.where(np.isfinite(d_new), d_new, -1))
+    return np.asarray(chosen, dtype=np.int64)
