@@ -213,7 +213,8 @@ class PickProcess:
             try:
                 line = self.lines.get(timeout=max(0.01, deadline - time.monotonic()))
             except queue.Empty:
-                raise AssertionError(f"no {text!r} in the log within {timeout} s: {self.log}")
+                message = f"no {text!r} in the log within {timeout} s: {self.log}"
+                raise AssertionError(message) from None
             if line is None:
                 raise AssertionError(f"pcseg pick ended before {text!r}: {self.log}")
             self.log.append(line)

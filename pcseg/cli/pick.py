@@ -56,12 +56,13 @@ def run(args: argparse.Namespace) -> int:
     from .view import parse_size
 
     keys = parse_keys(args.only)
+    size = parse_size(args.size, (1280, 900))
     output = check_output_path(args.output, [args.input, args.start], force=args.force)
     scan = read(args.input)
     start = read_landmarks(args.start) if args.start is not None else {}
     pane = viewer.Pane(scan, args.input.name, start)
     landmarks, indices, cancelled = viewer.pick_landmarks(
-        pane, keys=keys, size=parse_size(args.size, (1280, 900)), point_size=args.point_size
+        pane, keys=keys, size=size, point_size=args.point_size
     )
     if cancelled:
         log.warning("cancelled: nothing written")

@@ -93,6 +93,7 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--hks-scale should be 1..8, is {args.hks_scale}")
     if args.landmarks_b and not args.compare:
         raise InputError("--landmarks-b goes with --compare")
+    size = parse_size(args.size, (1024, 768) if args.screenshot is not None else (1280, 900))
     paths = list(args.compare) if args.compare else [args.file]
     marks = [args.landmarks, args.landmarks_b][: len(paths)]
     if args.screenshot is not None:
@@ -102,8 +103,7 @@ def run(args: argparse.Namespace) -> int:
     options = dict(mode=args.mode, point_size=args.point_size, hks_index=args.hks_scale - 1,
                    show_landmarks=not args.no_landmarks)
     if args.screenshot is not None:
-        viewer.render(panes, screenshot=args.screenshot,
-                      size=parse_size(args.size, (1024, 768)), **options)
+        viewer.render(panes, screenshot=args.screenshot, size=size, **options)
     else:
-        viewer.show(panes, size=parse_size(args.size, (1280, 900)), **options)
+        viewer.show(panes, size=size, **options)
     return 0
