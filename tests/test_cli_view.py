@@ -7,6 +7,7 @@ import sys
 import numpy as np
 import pytest
 from matplotlib import pyplot as plt
+from test_viewer_picking import CliProcess, FakeInput  # real X input for the window
 
 from pcseg.cli.main import main
 from pcseg.cli.view import parse_size, sibling_landmarks
@@ -126,3 +127,22 @@ def test_without_a_display_the_window_is_refused_but_a_screenshot_works(files):
     assert result.returncode == 0, result.stderr
     assert "started a virtual display" in result.stderr
     assert _count(_png(out), PALETTE[11]) > 10
+
+
+def test_window_takes_keys_and_mouse_and_quits(xdisplay, files):
+    proc = CliProcess(["view", str(files / "x.truth.ply"), "--size", "500x400"], xdisplay)
+    fake = None
+    try:
+        proc.wait_for("window open: P parts")
+        fake = FakeInput(xdisplay, size=(500, 400))
+        fake.drag(250, 200, 400, 220)  # Open3D's own camera control turns the view
+        for key, logged in (("L", "landmarks hidden"), ("C", "the file's own colours"),
+                            ("P", "colouring: parts"), ("L", "landmarks shown")):
+            fake.press(key)
+            proc.wait_for(logged)
+        fake.press("Q")
+        assert proc.finish() == 0, proc.log
+    finally:
+        if fake is not None:
+            fake.close()
+        proc.finish(timeout=5)

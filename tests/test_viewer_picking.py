@@ -169,6 +169,17 @@ class FakeInput:
         self.xtst.XTestFakeMotionEvent(self.dpy, -1, WINDOW_ORIGIN[0] + u, WINDOW_ORIGIN[1] + v, 0)
         self.x11.XFlush(self.dpy)
 
+    def drag(self, u0: int, v0: int, u1: int, v1: int, steps: int = 10) -> None:
+        """Hold the left button from ``(u0, v0)`` to ``(u1, v1)`` (turns the camera)."""
+        self.move(u0, v0)
+        time.sleep(0.05)
+        self.xtst.XTestFakeButtonEvent(self.dpy, 1, True, 0)
+        for t in np.linspace(0.0, 1.0, steps):
+            self.move(int(u0 + t * (u1 - u0)), int(v0 + t * (v1 - v0)))
+            time.sleep(0.02)
+        self.xtst.XTestFakeButtonEvent(self.dpy, 1, False, 0)
+        self.x11.XFlush(self.dpy)
+
     def shift_click(self, u: int, v: int) -> None:
         self.move(u, v)
         time.sleep(0.05)
@@ -190,12 +201,12 @@ class FakeInput:
         self.x11.XCloseDisplay(self.dpy)
 
 
-class PickProcess:
-    """``pcseg pick`` in its own process, its log lines in a queue."""
+class CliProcess:
+    """``pcseg ARGS`` in its own process on ``display``, its log lines in a queue."""
 
     def __init__(self, args: list, display: str):
         env = dict(os.environ, DISPLAY=display)
-        self.proc = subprocess.Popen([sys.executable, "-m", "pcseg.cli.main", "pick", *args],
+        self.proc = subprocess.Popen([sys.executable, "-m", "pcseg.cli.main", *args],
                                      stderr=subprocess.PIPE, stdout=subprocess.DEVNULL,
                                      text=True, env=env)
         self.lines: queue.Queue = queue.Queue()
@@ -216,7 +227,7 @@ class PickProcess:
                 message = f"no {text!r} in the log within {timeout} s: {self.log}"
                 raise AssertionError(message) from None
             if line is None:
-                raise AssertionError(f"pcseg pick ended before {text!r}: {self.log}")
+                raise AssertionError(f"pcseg ended before {text!r}: {self.log}")
             self.log.append(line)
             if text in line:
                 return line
@@ -234,7 +245,8 @@ def test_pick_driven_by_clicks_writes_the_landmarks_json(xdisplay, case_ply, tmp
     path, case = case_ply
     pane, intrinsic, extrinsic, _ = _targets(path)
     out = tmp_path / "picked.json"
-    proc = PickProcess([str(path), "-o", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}"], xdisplay)
+    proc = CliProcess(["pick", str(path), "-o", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}"],
+                      xdisplay)
     fake = None
     expected = {}
     try:
@@ -285,8 +297,8 @@ def test_pick_escape_writes_nothing_and_quitting_empty_is_an_error(xdisplay, cas
     path, _ = case_ply
     out = tmp_path / "none.json"
     for key, code, text in (("\x1b", 1, "cancelled"), ("Q", 2, "no landmarks were picked")):
-        proc = PickProcess([str(path), "-o", str(out), "--size", "400x300", "--only", "fp1,fp4"],
-                           xdisplay)
+        proc = CliProcess(["pick", str(path), "-o", str(out), "--size", "400x300",
+                           "--only", "fp1,fp4"], xdisplay)
         fake = None
         try:
             proc.wait_for("window open; next: shift+click fp1 left_hand (1 of 2)")

@@ -18,6 +18,7 @@ import logging
 import os
 import shutil
 import subprocess
+import tempfile
 from typing import Iterator
 
 from pcseg.errors import PcsegError
@@ -150,6 +151,33 @@ def display_for(offscreen: bool, what: str = "pcseg view", hint: str = "") -> It
     DisplayError
         No usable display for an interactive window.
     """
+    with _runtime_dir():
+        with _choose_display(offscreen, what, hint) as display:
+            yield display
+
+
+@contextlib.contextmanager
+def _runtime_dir() -> Iterator[None]:
+    """A private ``XDG_RUNTIME_DIR`` while drawing, when the session has none.
+
+    GLFW asks libwayland for a Wayland display first, and libwayland prints
+    an error line on stderr when ``XDG_RUNTIME_DIR`` is unset (as on CI and
+    over ssh); an empty private directory keeps that probe quiet.
+    """
+    if os.environ.get("XDG_RUNTIME_DIR"):
+        yield
+        return
+    with tempfile.TemporaryDirectory(prefix="pcseg-xdg-") as folder:
+        os.chmod(folder, 0o700)
+        os.environ["XDG_RUNTIME_DIR"] = folder
+        try:
+            yield
+        finally:
+            os.environ.pop("XDG_RUNTIME_DIR", None)
+
+
+@contextlib.contextmanager
+def _choose_display(offscreen: bool, what: str, hint: str) -> Iterator[str]:
     name = os.environ.get("DISPLAY", "")
     if has_display() and display_answers():
         yield name or os.environ.get("WAYLAND_DISPLAY", "")

@@ -145,7 +145,6 @@ class PickWindow(ViewerWindow):
         super().__init__([pane], **kwargs)
         self.vis.register_mouse_move_callback(self._on_move)
         self.vis.register_mouse_button_callback(self._on_button)
-        self._announced = False
 
     # ----------------------------------------------------------------- overlay
 
@@ -219,11 +218,8 @@ class PickWindow(ViewerWindow):
         self.rebuild_markers()
         log.info("next: %s", self.picker.prompt())
 
-    def _on_tick(self, vis) -> bool:
-        if not self._announced:  # the window is up and listening
-            self._announced = True
-            log.info("window open; next: %s", self.picker.prompt())
-        return super()._on_tick(vis)
+    def on_open(self) -> None:
+        log.info("window open; next: %s", self.picker.prompt())
 
     # ----------------------------------------------------------------- mouse
 

@@ -38,6 +38,7 @@ KEY_HELP = "P parts  H HKS  [ ] HKS scale  C file colours  L landmarks  Q quit"
 N_HKS_TIMES = 8
 #: where the window asks to be put on the screen (pixels from the top-left).
 WINDOW_ORIGIN = (50, 50)
+_MODE_NAMES = {"parts": "parts", "hks": "HKS", "file": "the file's own colours"}
 
 
 @dataclass
@@ -165,6 +166,7 @@ class ViewerWindow:
         self.closed = False
         self.help_text = getattr(self, "help_text", KEY_HELP)
         self._last_camera: tuple | None = None
+        self._ticked = False
 
         o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
         self.vis = o3d.visualization.VisualizerWithKeyCallback()
@@ -293,6 +295,9 @@ class ViewerWindow:
             unlabelled = [p.title for p in self.panes if p.labels is None]
             if unlabelled and not self.message and self.warn_unlabelled:
                 self.message = f"{unlabelled[0]} has no part labels"
+        if hasattr(self, "overlay") and (mode != self.mode or mode == "hks"):
+            log.info("colouring: %s", _MODE_NAMES[mode] if mode != "hks"
+                     else f"HKS scale {self.hks_index + 1} of {N_HKS_TIMES}")
         self.mode = mode
         self._colour_clouds()
         if hasattr(self, "overlay"):
@@ -312,6 +317,7 @@ class ViewerWindow:
     def set_landmarks_visible(self, visible: bool) -> None:
         """Show or hide the landmark markers and names."""
         self.show_landmarks = bool(visible)
+        log.info("landmarks %s", "shown" if visible else "hidden")
         self._refresh(force=True)
 
     # ----------------------------------------------------------------- overlay
@@ -423,9 +429,16 @@ class ViewerWindow:
         actions[char.upper()]()
 
     def _on_tick(self, _vis) -> bool:
+        if not self._ticked:  # the window is up and listening
+            self._ticked = True
+            self.on_open()
         if not self._refresh():
             time.sleep(0.01)
         return False
+
+    def on_open(self) -> None:
+        """Called once the window is on screen and takes input."""
+        log.info("window open: %s", self.help_text)
 
     # ----------------------------------------------------------------- running
 
