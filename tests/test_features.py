@@ -254,3 +254,46 @@ def test_explicit_times_and_parameters(body, result):
     assert np.allclose(res.times, times)
     assert res.diagnostics["k"] == 8 and res.diagnostics["l"] == 20
     assert all(np.all(np.isin(t, times)) for t in res.candidate_times)
+
+
+def test_reposing_a_synthetic_person_keeps_the_extremities_hks_rank():
+    """data_synth, one person (seed) in three postures: HKS rank of hands, feet, head top.
+
+    Measured spread between postures is at most 0.04 (head 0.68-0.85, the
+    others above 0.92); asserted: within 0.06, hands and feet above 0.9.
+    """
+    ds = pytest.importorskip("data_synth")
+    ranks = []
+    for pose in ("t_pose", "a_pose", "walking"):
+        case = ds.generate_case(pose, 1)
+        res = detect_features(case.points, **FAST)
+        prep = res.prepared
+        head = case.points[case.labels == 11]
+        top = head[np.argmax(np.linalg.norm(head - case.landmarks["fp13"], axis=1))]
+        tips = np.array([case.landmarks[k] for k in ("fp1", "fp4", "fp7", "fp9")] + [top])
+        near = np.argmin(np.linalg.norm(prep.working_points[None] - prep.to_canonical(tips)[:, None], axis=2), axis=1)
+        half = res.hks.shape[1] // 2
+        ranks.append(np.array([[(res.hks[:, t] < res.hks[i, t]).mean() for t in range(half)] for i in near]))
+    ranks = np.array(ranks)  # (pose, extremity, time)
+    assert np.all(ranks.max(axis=0) - ranks.min(axis=0) < 0.06), ranks
+    assert np.all(ranks[:, :4] > 0.9), ranks
+
+
+def test_a_small_mesh_uses_the_mesh_laplacian():
+    """An elongated ellipsoid mesh: the two sharp ends are the two strongest candidates."""
+    n_lat, n_lon = 40, 60
+    lat = np.linspace(0, np.pi, n_lat + 1)[1:-1]
+    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
+    ring = np.stack([np.outer(np.sin(lat), np.cos(lon)), np.outer(np.sin(lat), np.sin(lon)),
+                     np.outer(np.cos(lat), np.ones(n_lon))], axis=-1).reshape(-1, 3)
+    verts = np.vstack([[0, 0, 1], ring, [0, 0, -1]]) * [0.15, 0.1, 0.85] + [0, 0, 0.85]
+    idx = lambda r, c: 1 + r * n_lon + (c % n_lon)  # noqa: E731
+    faces = [[0, idx(0, c), idx(0, c + 1)] for c in range(n_lon)]
+    faces += [[len(verts) - 1, idx(n_lat - 2, c + 1), idx(n_lat - 2, c)] for c in range(n_lon)]
+    faces += [f for r in range(n_lat - 2) for c in range(n_lon)
+              for f in ([idx(r, c), idx(r + 1, c), idx(r + 1, c + 1)], [idx(r, c), idx(r + 1, c + 1), idx(r, c + 1)])]
+    res = detect_features(verts, np.array(faces), n_eigs=40)
+    assert res.prepared.diagnostics["working"] == "mesh_vertices"
+    assert res.prepared.working_faces is not None
+    ends = np.sort(verts[res.candidate_input_index[:2], 2])
+    assert ends[0] < 0.05 and ends[1] > 1.65
