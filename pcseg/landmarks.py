@@ -350,7 +350,7 @@ def facing_direction(points: np.ndarray, feet: list[LimbProfile], up: np.ndarray
 
 def perineum_node(points: np.ndarray, d_left: np.ndarray, d_right: np.ndarray,
                   root_left: float, root_right: float, up: np.ndarray,
-                  tolerance: float = 0.03) -> int:
+                  tolerance: float = 0.03, hips: tuple | None = None) -> int:
     """The crotch: the lowest torso point equally far from both feet.
 
     Parameters
@@ -363,6 +363,8 @@ def perineum_node(points: np.ndarray, d_left: np.ndarray, d_right: np.ndarray,
     up : (3,) float
     tolerance : float
         Metres of |d_left - d_right| still counted as equidistant.
+    hips : tuple of two (3,) float, optional
+        Centres of the two legs' root rings; the perineum lies between them.
 
     Returns
     -------
@@ -370,6 +372,14 @@ def perineum_node(points: np.ndarray, d_left: np.ndarray, d_right: np.ndarray,
     """
     finite = np.isfinite(d_left) & np.isfinite(d_right)
     torso = finite & (d_left >= 0.9 * root_left) & (d_right >= 0.9 * root_right)
+    if hips is not None:  # between the legs, not out at the side (a hand by the hip)
+        left_hip, right_hip = hips
+        across = left_hip - right_hip
+        across -= (across @ up) * up
+        width = np.linalg.norm(across)
+        if width > 0:
+            lateral = (points - 0.5 * (left_hip + right_hip)) @ (across / width)
+            torso &= np.abs(lateral) < 0.5 * width
     mid = torso & (np.abs(d_left - d_right) < tolerance)
     if not mid.any():
         mid = torso if torso.any() else finite
@@ -404,7 +414,7 @@ def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.
 
 
 def waist_centre(points: np.ndarray, torso: np.ndarray, perineum: np.ndarray, neck: np.ndarray,
-                 lo: float = 0.2, hi: float = 0.6, n_slices: int = 21) -> tuple[np.ndarray, float]:
+                 lo: float = 0.28, hi: float = 0.6, n_slices: int = 17) -> tuple[np.ndarray, float]:
     """Centre of the narrowest torso slice between perineum and neck.
 
     Parameters

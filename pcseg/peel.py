@@ -65,34 +65,43 @@ def anchor_ring(points: np.ndarray, centre: np.ndarray, tree: cKDTree | None = N
     return np.asarray(sorted(ring), dtype=np.int64)
 
 
-def _subgraph_distances(graph: sparse.csr_matrix, alive: np.ndarray, sources: np.ndarray) -> np.ndarray:
-    """Geodesic distance from the nearest of ``sources`` within the ``alive`` nodes; (w,) float.
-
-    Sources that an earlier part took, or that the cut left stranded on a
-    crumb of the remaining body, are replaced by the node of the remaining
-    body's largest piece nearest to them (on the whole graph).
-    """
+def _main_piece(graph: sparse.csr_matrix, alive: np.ndarray) -> np.ndarray:
+    """(w,) bool: the alive nodes of the largest connected piece of the alive subgraph."""
     sub_nodes = np.flatnonzero(alive)
-    out = np.full(len(alive), np.inf)
+    piece = np.zeros(len(alive), dtype=bool)
     if len(sub_nodes) == 0:
+        return piece
+    _, comp = csgraph.connected_components(graph[sub_nodes][:, sub_nodes], directed=False)
+    piece[sub_nodes[comp == np.bincount(comp).argmax()]] = True
+    return piece
+
+
+def _usable_anchor(graph: sparse.csr_matrix, piece: np.ndarray, nodes: np.ndarray) -> np.ndarray:
+    """The anchor nodes that lie on ``piece``; if none do (an earlier part took
+    them, or the cut left them stranded on a crumb), the node of ``piece``
+    nearest to them on the whole graph. Empty when nothing is reachable."""
+    nodes = np.asarray(nodes, dtype=np.int64)
+    inside = nodes[piece[nodes]]
+    if len(inside):
+        return inside
+    around = csgraph.dijkstra(graph, directed=False, indices=nodes, min_only=True)
+    around[~piece] = np.inf
+    if not np.isfinite(around).any():
+        return inside
+    return np.array([int(np.argmin(around))])
+
+
+def _subgraph_distances(graph: sparse.csr_matrix, piece: np.ndarray, sources: np.ndarray) -> np.ndarray:
+    """Geodesic distance from the nearest of ``sources`` within the ``piece`` nodes; (w,) float."""
+    out = np.full(len(piece), np.inf)
+    src = _usable_anchor(graph, piece, sources)
+    if len(src) == 0:
         return out
-    local = -np.ones(len(alive), dtype=np.int64)
+    sub_nodes = np.flatnonzero(piece)
+    local = -np.ones(len(piece), dtype=np.int64)
     local[sub_nodes] = np.arange(len(sub_nodes))
     sub = graph[sub_nodes][:, sub_nodes]
-    _, comp = csgraph.connected_components(sub, directed=False)
-    main = np.bincount(comp).argmax()
-    src = local[sources]
-    src = src[src >= 0]
-    src = src[comp[src] == main]
-    if len(src) == 0:
-        around = csgraph.dijkstra(graph, directed=False, indices=sources, min_only=True)
-        allowed = np.zeros(len(alive), dtype=bool)
-        allowed[sub_nodes[comp == main]] = True
-        around[~allowed] = np.inf
-        if not np.isfinite(around).any():
-            return out
-        src = local[[int(np.argmin(around))]]
-    out[sub_nodes] = csgraph.dijkstra(sub, directed=False, indices=src, min_only=True)
+    out[sub_nodes] = csgraph.dijkstra(sub, directed=False, indices=local[src], min_only=True)
     return out
 
 
@@ -128,8 +137,9 @@ def peel_parts(
     tips = [rings[k] for k in TIP_KEYS if k in rings] + ([head_top] if head_top is not None else [])
     for part in parts:
         distal, proximal = PART_BOUNDING_LANDMARKS[part]
-        d = _subgraph_distances(graph, remaining, rings[distal])
-        reach = d[rings[proximal]]
+        piece = _main_piece(graph, remaining)
+        d = _subgraph_distances(graph, piece, rings[distal])
+        reach = d[_usable_anchor(graph, piece, rings[proximal])]
         reach = reach[np.isfinite(reach)]
         if len(reach) == 0:
             log.debug("part %d: %s unreachable from %s; nothing cut", part, proximal, distal)
@@ -141,7 +151,7 @@ def peel_parts(
             for other in tips:
                 if other is rings[distal]:
                     continue
-                take &= d <= _subgraph_distances(graph, remaining, other)
+                take &= d <= _subgraph_distances(graph, piece, other)
         labels[take] = part
         remaining &= ~take
         log.debug("part %d: radius %.3f, %d nodes", part, float(np.median(reach)), int(take.sum()))
@@ -160,18 +170,19 @@ def split_head(
     neck as its bound; everything else that remains and is connected to the
     waist is upper torso, and the rest is head.
     """
-    d_head = _subgraph_distances(graph, remaining, head_top)
-    reach = d_head[rings["fp13"]]
+    piece = _main_piece(graph, remaining)
+    d_head = _subgraph_distances(graph, piece, head_top)
+    reach = d_head[_usable_anchor(graph, piece, rings["fp13"])]
     reach = reach[np.isfinite(reach)]
     radius = float(np.median(reach)) if len(reach) else np.inf
     head = remaining & (d_head < radius)
-    to_waist = _subgraph_distances(graph, remaining & ~head, rings["fp12"])
+    to_waist = _subgraph_distances(graph, _main_piece(graph, remaining & ~head), rings["fp12"])
     upper = remaining & ~head & np.isfinite(to_waist)
     labels[upper] = 10
     remaining &= ~upper
     head_side = remaining & np.isfinite(d_head)
     labels[head_side] = 11
-    remaining &= ~head_side
+    remaining &= ~head_side  # crumbs cut off from both stay for fill_unlabelled
 
 
 def peel(

@@ -196,7 +196,8 @@ def _locate_and_peel(work, graph, alive, candidates, override, diagnostics):
         confidence[key] = confidence[tip_key] * float(np.clip((prof.root_jump - 1.0), 0.0, 1.0))
     legs = named["fp7"], named["fp9"]
     per = perineum_node(work, distances[legs[0].tip], distances[legs[1].tip],
-                        legs[0].root_distance, legs[1].root_distance, UP)
+                        legs[0].root_distance, legs[1].root_distance, UP,
+                        hips=(legs[0].root_centre, legs[1].root_centre))
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
     neck, _, neck_conf = neck_centre(work, geodesic_distances(graph, head_top))
