@@ -164,12 +164,15 @@ def _small_pane(case, tmp_path, n=2500) -> Pane:
 
 def test_hks_key_colours_by_hks_and_the_scale_keys_change_it(case, tmp_path):
     pytest.importorskip("pcseg.features")
-    window = ViewerWindow([_small_pane(case, tmp_path)], width=SIZE[0], height=SIZE[1],
-                          visible=False)
+    truth = _small_pane(case, tmp_path)
+    result = Pane(Scan(points=truth.scan.points, labels=truth.scan.labels[::-1].copy(),
+                       label_kind="clusters"), "result.ply")
+    window = ViewerWindow([truth, result], width=SIZE[0], height=SIZE[1], visible=False)
     try:
         parts = window.snapshot()
         window.press("H")
         assert window.mode == "hks", window.message
+        assert truth.hks is result.hks  # one scan, one HKS for both sides
         fine = window.snapshot()
         window.press("]")
         window.press("]")
@@ -223,6 +226,17 @@ def test_file_colours_mode_and_an_unlabelled_file(tmp_path):
     assert not _is(plain.image, [12, 200, 99]).any()
     assert (_is(plain.image, UNLABELLED_RGB) & _free_mask(plain)).sum() > 500
     assert "no part labels" in window.message
+
+
+def test_a_clustering_alone_is_not_shown_with_the_parts_legend(case):
+    truth, _ = case
+    clusters = Pane(Scan(points=truth.points, labels=truth.labels, label_kind="clusters"), "k.ply")
+    shot = render([clusters], size=SIZE)
+    parts = render([_truth_pane(case, landmarks=False)], size=SIZE)
+    u0, v0, u1, v1 = shot.overlay_rects[0]
+    assert v1 - v0 < (parts.overlay_rects[0][3] - parts.overlay_rects[0][1]) / 3
+    legend = shot.image[v0 : v1 + 1, u0 : u1 + 1]
+    assert not any(_is(legend, PALETTE[pid]).any() for pid in BODY_PART_IDS)
 
 
 def test_non_finite_points_are_left_out(tmp_path):

@@ -19,6 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pcseg.errors import InputError
 from pcseg.io import Scan
 from pcseg.parts import LANDMARK_KEYS, LANDMARK_NAMES
 
@@ -62,7 +63,7 @@ class Pane:
     def __post_init__(self) -> None:
         self.finite = np.all(np.isfinite(self.scan.points), axis=1)
         if not self.finite.any():
-            raise DisplayError(f"{self.title}: has no finite points to show")
+            raise InputError(f"{self.title}: has no finite points to show")
         self.points = self.scan.points[self.finite]
         self.center = 0.5 * (self.points.min(axis=0) + self.points.max(axis=0))
         self.offset = np.zeros(3)
@@ -258,6 +259,10 @@ class ViewerWindow:
             return None
         from pcseg.errors import PcsegError
 
+        for other in self.panes:  # truth and result of one scan share their geometry
+            if other.hks is not None and np.array_equal(other.points, pane.points):
+                pane.hks = other.hks
+                return pane.hks
         faces = pane.scan.faces if pane.finite.all() else None
         log.info("computing HKS of %s (%d points)", pane.title, len(pane.points))
         try:
@@ -333,6 +338,9 @@ class ViewerWindow:
                                         10, 10, s))
         elif self.mode == "file":
             rects.append(hud.text_box(ov, "the file's own colours", 10, 10, s))
+        elif len(self.panes) == 1 and self.panes[0].scan.label_kind == "clusters":
+            rects.append(hud.text_box(ov, f"{self.panes[0].title}\ncolours are cluster ids, "
+                                      "not parts", 10, 10, s))
         else:
             title = "parts" if len(self.panes) > 1 else f"parts: {self.panes[0].title}"
             rects.append(hud.legend(ov, title, hud.part_legend_entries(), 10, 10, s))
