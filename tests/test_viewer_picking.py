@@ -124,6 +124,35 @@ def test_click_picks_the_visible_point_and_the_prompt_moves_on(xdisplay, case_pl
     assert len(second.overlay_rects) == len(first.overlay_rects) + 3  # marker, name, message
 
 
+def test_mouse_drag_turns_the_camera_and_shift_press_picks_under_the_pointer(xdisplay, case_ply):
+    path, case = case_ply
+    pane = Pane(read(path), path.name)
+    window = PickWindow(pane, width=SIZE[0], height=SIZE[1], visible=False)
+    try:
+        start = window.camera()[1]
+        # GLFW callbacks as the window gets them: move, press left, move, release
+        window._on_move(None, 400.0, 300.0)
+        window._on_button(None, 0, 1, 0)
+        window._on_move(None, 480.0, 300.0)
+        window._on_button(None, 0, 0, 0)
+        turned = window.camera()[1]
+        window._on_move(None, 600.0, 300.0)  # no button held: the camera stays
+        assert np.allclose(window.camera()[1], turned)
+        intrinsic, extrinsic = window.camera()
+        uv, _ = project(case.landmarks["fp1"], intrinsic, extrinsic)
+        window._on_move(None, *uv[0])
+        window._on_button(None, 0, 1, 0x1)  # shift + left
+        window._on_button(None, 0, 0, 0x1)
+    finally:
+        window.destroy()
+    # a sideways drag turns the view about the screen's vertical: forward moves, down stays
+    assert start[2, :3] @ turned[2, :3] < 0.995
+    assert start[1, :3] @ turned[1, :3] > 0.99
+    assert window.picker.indices.keys() == {"fp1"}
+    stature = np.ptp(case.points[case.labels > 0], axis=0).max()
+    assert np.linalg.norm(window.picker.landmarks["fp1"] - case.landmarks["fp1"]) < 0.05 * stature
+
+
 def _is_text(image):
     return np.all(image == TEXT_RGB, axis=-1)
 

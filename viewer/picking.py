@@ -152,8 +152,10 @@ class PickWindow(ViewerWindow):
         width = int(round(2 * intrinsic[0, 2] + 1))
         s = self.text_scale
         prompt = self.picker.prompt()
-        u = max(220 * s, int((width - text_width(prompt, 2 * s)) / 2))
-        return [hud.text_box(ov, prompt, u, 10, 2 * s)]
+        left = 220 * s  # right of the legend
+        big = 2 * s if text_width(prompt, 2 * s) + 2 * hud.PAD <= width - left - 10 else s
+        u = max(left, int((width - text_width(prompt, big)) / 2))
+        return [hud.text_box(ov, prompt, u, 10, big)]
 
     def _register_keys(self) -> None:
         super()._register_keys()
