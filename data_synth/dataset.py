@@ -38,20 +38,20 @@ def plan_dataset(n: int, seed: int = 0) -> list[dict]:
     girths = (0.82, 1.0, 1.3)
     plan = []
     for i in range(n):
-        k = i // len(POSES)
+        k, p = divmod(i, len(POSES))  # round k, posture p: settings vary across rounds
         plan.append(
             {
                 "name": f"case_{i:03d}",
-                "pose": POSES[i % len(POSES)],
+                "pose": POSES[p],
                 "seed": int(seeds[i]),
-                "units": ("m", "mm")[(i + k) % 2],
-                "up": ("z", "y")[(i // 2 + k) % 2],
-                "floor": bool((i + 2 * k) % 3 == 1),
-                "outliers": bool((i + k) % 4 == 3),
-                "n_cameras": int(4 + (i * 3 + k) % 5),
+                "units": ("m", "mm")[(p + k) % 2],
+                "up": ("z", "y")[(p // 2 + k // 2 + k) % 2],
+                "floor": bool((p + 2 * k) % 3 == 1),
+                "outliers": bool((2 * p + k) % 4 == 3),
+                "n_cameras": int(4 + (3 * p + k) % 5),
                 "shape": {
-                    "sex": ("female", "male")[(i + i // 3 + k) % 2],
-                    "girth": round(float(girths[(i + k) % 3] * rng.uniform(0.93, 1.07)), 3),
+                    "sex": ("female", "male")[(p + p // 3 + k) % 2],
+                    "girth": round(float(girths[(p + 2 * k) % 3] * rng.uniform(0.93, 1.07)), 3),
                 },
             }
         )

@@ -152,7 +152,8 @@ def scan_mesh(
                             o3d.core.Tensor(np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32)))
     eyes, targets = _camera_positions(rng_cam, lo, hi, settings.n_cameras, stature)
     weights = rng_cam.uniform(0.5, 1.5, len(eyes))
-    surf, kind, cam, dirs = [], [], [], []
+    sigma = settings.noise * stature
+    hits_per_camera = []
     for i, (eye, target) in enumerate(zip(eyes, targets)):
         res = int(settings.resolution * rng_cam.uniform(0.8, 1.2))
         up = [0.0, 1.0, 0.0] if i == len(eyes) - 1 else [0.0, 0.0, 1.0]
@@ -161,6 +162,12 @@ def scan_mesh(
             up=up, width_px=res, height_px=res,
         )
         hits = scene.cast_rays(rays)
+        # random numbers per pixel, drawn whether or not the pixel hits: the body's points
+        # do not depend on what else (a floor) is in the scene
+        n_rays = res * res
+        u_graze, u_thin = rng_keep.random((2, n_rays))
+        depth = rng_noise.normal(0.0, sigma, n_rays)
+        jitter = rng_noise.normal(0.0, 0.3 * sigma, (n_rays, 3))
         t = hits["t_hit"].numpy().ravel()
         ok = np.isfinite(t)
         r = rays.numpy().reshape(-1, 6)[ok].astype(np.float64)
@@ -169,26 +176,27 @@ def scan_mesh(
         geom = hits["geometry_ids"].numpy().ravel()[ok]
         cosine = np.abs(np.einsum("ij,ij->i", direction, normal))
         p = r[:, :3] + r[:, 3:] * t[ok, None].astype(np.float64)
-        keep = rng_keep.random(len(p)) < np.clip((cosine - 0.08) / 0.3, 0.0, 1.0)
-        surf.append(p[keep])
-        kind.append(np.where(geom[keep] == 0, BODY, FLOOR).astype(np.int8))
-        cam.append(np.full(int(keep.sum()), i, dtype=np.int16))
-        dirs.append(direction[keep])
-    surface = np.concatenate(surf)
-    kind_a = np.concatenate(kind)
-    camera = np.concatenate(cam)
-    direction = np.concatenate(dirs)
+        keep = u_graze[ok] < np.clip((cosine - 0.08) / 0.3, 0.0, 1.0)
+        kind = np.where(geom == 0, BODY, FLOOR).astype(np.int8)
+        noisy = p + direction * depth[ok, None] + jitter[ok]
+        hits_per_camera.append((p[keep], noisy[keep], kind[keep], u_thin[ok][keep]))
     # thin each camera's share of body points to the target, unevenly
-    n_body = int((kind_a == BODY).sum())
-    share = weights[camera] / np.mean(weights[camera[kind_a == BODY]]) if n_body else weights[camera]
+    n_body = sum(int((h[2] == BODY).sum()) for h in hits_per_camera)
     rate = min(1.0, settings.n_points / max(n_body, 1))
-    rate = np.where(kind_a == FLOOR, FLOOR_RATE * rate, rate)
-    keep = rng_keep.random(len(surface)) < np.clip(rate * share, 0.0, 1.0)
-    surface, kind_a, camera, direction = surface[keep], kind_a[keep], camera[keep], direction[keep]
-    sigma = settings.noise * stature
-    depth = rng_noise.normal(0.0, sigma, len(surface))
-    jitter = rng_noise.normal(0.0, 0.3 * sigma, (len(surface), 3))
-    points = surface + direction * depth[:, None] + jitter
+    mean_share = sum(weights[i] * (h[2] == BODY).sum() for i, h in enumerate(hits_per_camera))
+    mean_share = mean_share / max(n_body, 1)
+    surf, pts, kinds, cams = [], [], [], []
+    for i, (p, noisy, kind, u) in enumerate(hits_per_camera):
+        cam_rate = rate * weights[i] / mean_share * np.where(kind == FLOOR, FLOOR_RATE, 1.0)
+        keep = u < np.clip(cam_rate, 0.0, 1.0)
+        surf.append(p[keep])
+        pts.append(noisy[keep])
+        kinds.append(kind[keep])
+        cams.append(np.full(int(keep.sum()), i, dtype=np.int16))
+    surface = np.concatenate(surf)
+    points = np.concatenate(pts)
+    kind_a = np.concatenate(kinds)
+    camera = np.concatenate(cams)
     if settings.outliers:
         n_out = int(rng_out.integers(max(10, len(points) // 500), max(11, len(points) // 100)))
         box_lo, box_hi = lo - 0.15 * stature, hi + 0.15 * stature
