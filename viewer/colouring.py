@@ -14,6 +14,7 @@ __all__ = [
     "TEXT_RGB",
     "PANEL_RGB",
     "MARKER_RGB",
+    "PENDING_RGB",
     "UNLABELLED_RGB",
     "part_colours",
     "value_colours",
@@ -26,6 +27,8 @@ BACKGROUND_RGB = np.array([28, 30, 44], dtype=np.uint8)
 TEXT_RGB = np.array([255, 255, 255], dtype=np.uint8)
 PANEL_RGB = np.array([8, 8, 12], dtype=np.uint8)
 MARKER_RGB = np.array([255, 255, 255], dtype=np.uint8)
+#: a landmark not set yet, in the pick window's checklist.
+PENDING_RGB = np.array([84, 88, 110], dtype=np.uint8)
 #: points of a file with neither labels nor colours.
 UNLABELLED_RGB = np.array([200, 200, 200], dtype=np.uint8)
 
@@ -67,7 +70,7 @@ def colormap(values: np.ndarray) -> np.ndarray:
 
 
 def value_colours(values: np.ndarray) -> np.ndarray:
-    """Colour a per-point scalar (an HKS column) by its rank-free min-max range.
+    """Colour a per-point scalar (an HKS column) over its 1st-99th percentile range.
 
     Parameters
     ----------

@@ -17,6 +17,7 @@ from pcseg.parts import LANDMARK_KEYS, LANDMARK_NAMES
 
 from . import hud
 from .camera import pick_point
+from .colouring import MARKER_RGB, PENDING_RGB
 from .overlay import Overlay, text_width
 from .scene import Pane, ViewerWindow
 
@@ -147,6 +148,19 @@ class PickWindow(ViewerWindow):
         self.vis.register_mouse_button_callback(self._on_button)
 
     # ----------------------------------------------------------------- overlay
+
+    def compose_legend(self, ov: Overlay) -> list:
+        """The landmark checklist (under the parts legend when the scan is labelled)."""
+        rects = super().compose_legend(ov) if self.panes[0].labels is not None else []
+        top = rects[-1][3] + 8 if rects else 10
+        entries = []
+        for key in self.picker.keys:
+            mark = ">" if key == self.picker.current else " "
+            rgb = MARKER_RGB if key in self.picker.landmarks else PENDING_RGB
+            entries.append((rgb, f"{mark}{key:>4} {LANDMARK_NAMES[key]}"))
+        done = sum(k in self.picker.landmarks for k in self.picker.keys)
+        title = f"landmarks: {done} of {len(self.picker.keys)} set"
+        return rects + [hud.legend(ov, title, entries, 10, top, self.text_scale)]
 
     def compose_extra(self, ov: Overlay, intrinsic: np.ndarray, extrinsic: np.ndarray) -> list:
         width = int(round(2 * intrinsic[0, 2] + 1))

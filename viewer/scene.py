@@ -332,20 +332,10 @@ class ViewerWindow:
         width = int(round(2 * intrinsic[0, 2] + 1))
         height = int(round(2 * intrinsic[1, 2] + 1))
         s = self.text_scale
-        rects = []
-        if self.mode == "hks" and all(p.hks is not None for p in self.panes):
-            rects.append(hud.colour_bar(ov, f"HKS, scale {self.hks_index + 1} of {N_HKS_TIMES}",
-                                        10, 10, s))
-        elif self.mode == "file":
-            rects.append(hud.text_box(ov, "the file's own colours", 10, 10, s))
-        elif len(self.panes) == 1 and self.panes[0].scan.label_kind == "clusters":
-            rects.append(hud.text_box(ov, f"{self.panes[0].title}\ncolours are cluster ids, "
-                                      "not parts", 10, 10, s))
-        else:
-            title = "parts" if len(self.panes) > 1 else f"parts: {self.panes[0].title}"
-            rects.append(hud.legend(ov, title, hud.part_legend_entries(), 10, 10, s))
-        help_v = height - 10 - 16 * s - 2 * hud.PAD
-        rects.append(hud.text_box(ov, self.help_text, 10, help_v, s))
+        rects = self.compose_legend(ov)
+        help_text = _wrap(self.help_text, width - 20 - 2 * hud.PAD, s)
+        help_v = height - 10 - 16 * s * (help_text.count("\n") + 1) - 2 * hud.PAD
+        rects.insert(1, hud.text_box(ov, help_text, 10, help_v, s))
         if self.message:
             rects.append(hud.text_box(ov, self.message, 10, help_v - 16 * s - 2 * hud.PAD - 4, s))
         if len(self.panes) > 1:
@@ -370,11 +360,25 @@ class ViewerWindow:
                     rects.append(hud.marker(ov, u, v, s))
                 for key, u, v in shown:
                     text = f"{key} {LANDMARK_NAMES[key]}"
-                    dv = _free_row(rects, u, v, text, s)
-                    rects.append(hud.label(ov, text, u, v + dv, s))
+                    du, dv = _free_spot(rects, u, v, text, s)
+                    rects.append(hud.label(ov, text, u + du, v + dv, s))
         rects.extend(self.compose_extra(ov, intrinsic, extrinsic))
         self.overlay_rects = [(max(r[0], 0), max(r[1], 0), min(r[2], width - 1),
                                min(r[3], height - 1)) for r in rects]
+
+    def compose_legend(self, ov: Overlay) -> list:
+        """The panel at the top left (parts, HKS bar, ...); returns its rectangles."""
+        s = self.text_scale
+        if self.mode == "hks" and all(p.hks is not None for p in self.panes):
+            title = f"HKS, scale {self.hks_index + 1} of {N_HKS_TIMES}"
+            return [hud.colour_bar(ov, title, 10, 10, s)]
+        if self.mode == "file":
+            return [hud.text_box(ov, "the file's own colours", 10, 10, s)]
+        if len(self.panes) == 1 and self.panes[0].scan.label_kind == "clusters":
+            text = f"{self.panes[0].title}\ncolours are cluster ids, not parts"
+            return [hud.text_box(ov, text, 10, 10, s)]
+        title = "parts" if len(self.panes) > 1 else f"parts: {self.panes[0].title}"
+        return [hud.legend(ov, title, hud.part_legend_entries(), 10, 10, s)]
 
     def compose_extra(self, ov: Overlay, intrinsic: np.ndarray, extrinsic: np.ndarray) -> list:
         """More overlay for subclasses; returns the rectangles it covers."""
@@ -529,15 +533,30 @@ def _overlaps(a: tuple, b: tuple) -> bool:
     return not (a[2] < b[0] or b[2] < a[0] or a[3] < b[1] or b[3] < a[1])
 
 
-def _free_row(rects: list, u: float, v: float, text: str, scale: int) -> float:
-    """Vertical shift that keeps a landmark label clear of labels already placed."""
+def _free_spot(rects: list, u: float, v: float, text: str, scale: int) -> tuple[float, float]:
+    """Shift ``(du, dv)`` that keeps a landmark name clear of what is already drawn."""
     from .overlay import FONT_HEIGHT, text_width
 
     height = FONT_HEIGHT * scale + 6
-    for step in (0, -1, 1, -2, 2, -3, 3, -4, 4):
-        dv = step * height
-        top = v + dv - FONT_HEIGHT * scale - 6
-        box = (u + 6, top, u + 12 + text_width(text, scale), top + height - 1)
-        if not any(_overlaps(box, r) for r in rects):
-            return dv
-    return 0.0
+    width = text_width(text, scale) + 6
+    for du in (0, 40 * scale, 80 * scale, 160 * scale):
+        for step in (0, -1, 1, -2, 2, -3, 3):
+            dv = step * height
+            top = v + dv - FONT_HEIGHT * scale - 6
+            box = (u + du + 6, top, u + du + 6 + width, top + height - 1)
+            if not any(_overlaps(box, r) for r in rects):
+                return du, dv
+    return 0.0, 0.0
+
+
+def _wrap(text: str, max_px: float, scale: int) -> str:
+    """Break a key-help line (items two spaces apart) into lines of at most ``max_px``."""
+    from .overlay import text_width
+
+    lines: list[str] = []
+    for item in text.split("  "):
+        if lines and text_width(lines[-1] + "  " + item, scale) <= max_px:
+            lines[-1] += "  " + item
+        else:
+            lines.append(item)
+    return "\n".join(lines)
