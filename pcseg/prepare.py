@@ -254,7 +254,7 @@ def _find_floor(
 
     A floor is a thin slab (a few voxels thick) at the extreme of an axis that
     holds at least ``min_fraction`` of the representatives, is wider, in both
-    other directions, than 60% of the scan's extent along them, and fills at
+    other directions, than half the scan's extent (5-95% quantiles) along them, and fills at
     least half of its bounding rectangle (a flat T-posed body seen edge-on
     does not). A plane is then fitted to it robustly (the scanner need not be
     level) and must be flat: residuals under one voxel.
@@ -276,8 +276,9 @@ def _find_floor(
     """
     v = len(reps)
     best = (0.0, None, None)
-    lo_all = np.quantile(reps, 0.001, axis=0)
-    hi_all = np.quantile(reps, 0.999, axis=0)
+    # extent of the scan, robust to stray points (they may be a few % of the voxels)
+    lo_all = np.quantile(reps, 0.05, axis=0)
+    hi_all = np.quantile(reps, 0.95, axis=0)
     for a in range(3):
         others = [b for b in range(3) if b != a]
         for sign in (1.0, -1.0):
@@ -295,15 +296,18 @@ def _find_floor(
             frac = slab.sum() / v
             if frac < min_fraction:
                 continue
-            span = np.ptp(reps[slab][:, others], axis=0)
+            flat = reps[slab][:, others]
+            q_lo, q_hi = np.quantile(flat, [0.01, 0.99], axis=0)  # stray points in the slab don't count
+            span = q_hi - q_lo
             full = hi_all[others] - lo_all[others]
             # a floor is a filled area, not the silhouette of a flat body seen edge-on
             # (cells of 4 voxels: a floor far from the cameras is sparsely sampled)
             cell = 4.0 * voxel
             area = float(np.prod(np.maximum(span, cell)))
-            cells = len(np.unique(np.floor(reps[slab][:, others] / cell).astype(np.int64), axis=0))
+            inside = np.all((flat >= q_lo) & (flat <= q_hi), axis=1)
+            cells = len(np.unique(np.floor(flat[inside] / cell).astype(np.int64), axis=0))
             fill = cells * cell * cell / area
-            if np.all(span >= 0.6 * full) and fill >= 0.5 and frac > best[0]:
+            if np.all(span >= 0.5 * full) and fill >= 0.5 and frac > best[0]:
                 best = (frac, ("" if sign > 0 else "-") + _AXES[a], slab)
     _, up, slab = best
     if up is None:
@@ -328,7 +332,7 @@ def _find_floor(
         return None
     if sigma > voxel:  # not flat
         return None
-    band = 3.0 * sigma + 0.25 * voxel
+    band = 3.0 * sigma + 0.1 * voxel
     return up, centre, normal, float(band)
 
 
