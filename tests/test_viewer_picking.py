@@ -24,7 +24,7 @@ from pcseg.io import read, read_landmarks
 from pcseg.parts import LANDMARK_KEYS, LANDMARK_NAMES
 from viewer import LandmarkPicker, Pane, PickWindow
 from viewer.camera import pick_point, project
-from viewer.colouring import TEXT_RGB
+from viewer.colouring import MARKER_RGB, PENDING_RGB, TEXT_RGB
 from viewer.display import virtual_display
 from viewer.scene import WINDOW_ORIGIN
 
@@ -120,6 +120,16 @@ def test_click_picks_the_visible_point_and_the_prompt_moves_on(xdisplay, case_pl
     prompt_first, prompt_second = first.overlay_rects[-1], second.overlay_rects[-1]
     for shot, (u0, v0, u1, v1) in ((first, prompt_first), (second, prompt_second)):
         assert v0 < 20 and _is_text(shot.image[v0 : v1 + 1, u0 : u1 + 1]).sum() > 300
+    # the checklist's fp1 swatch turned from pending to set
+    counts = []
+    for shot in (first, second):
+        u0, v0, u1, v1 = shot.overlay_rects[0]
+        panel = shot.image[v0 : v1 + 1, u0 : u1 + 1]
+        counts.append((np.all(panel == MARKER_RGB, axis=-1).sum(),
+                       np.all(panel == PENDING_RGB, axis=-1).sum()))
+    (set_0, pending_0), (set_1, pending_1) = counts
+    swatch = pending_0 / 13  # (marker white is also the text colour: count the change)
+    assert swatch >= 100 and pending_0 - pending_1 == swatch and set_1 > set_0
     # the prompt changed text (fp1 left_hand -> fp2 left_elbow) and fp1 got a marker and name
     assert len(second.overlay_rects) == len(first.overlay_rects) + 3  # marker, name, message
 
