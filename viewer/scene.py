@@ -229,6 +229,17 @@ class ViewerWindow:
         vc.set_zoom(0.7 if len(self.panes) == 1 else 0.55)
         self.overlay_depth = 0.004 * self.scale
         vc.set_constant_z_near(0.5 * self.overlay_depth)
+        # move the clouds right, out from under the legend, as far as the window allows
+        intrinsic, extrinsic = self.camera()
+        sample = np.concatenate([p.points[:: max(1, len(p.points) // 4000)] + p.offset
+                                 for p in self.panes])
+        uv, _ = project(sample, intrinsic, extrinsic)
+        u = uv[np.isfinite(uv[:, 0]), 0]
+        if len(u):
+            width = 2 * intrinsic[0, 2] + 1
+            shift = min(110.0 * self.text_scale, width - 10.0 - float(u.max()))
+            if shift > 1.0:
+                vc.translate(shift, 0.0)
 
     def camera(self) -> tuple[np.ndarray, np.ndarray]:
         """The current camera: ``(intrinsic (3, 3), extrinsic (4, 4))``."""

@@ -70,6 +70,7 @@ def run(args: argparse.Namespace) -> int:
     if not landmarks:
         raise InputError("no landmarks were picked; nothing written")
     meta = {"source": "pcseg pick", "input": str(args.input),
+            "positions": "the clicked points of the scan, on its surface",
             "picked": [k for k in LANDMARK_KEYS if k in indices],
             "point_index": {k: indices[k] for k in LANDMARK_KEYS if k in indices}}
     write_landmarks(output, landmarks, extra={"meta": meta})
