@@ -19,6 +19,9 @@ log = logging.getLogger(__name__)
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = ("in the window: shift+click puts the landmark it asks for on the point "
+                     "under the mouse, N skips it, U (or Backspace) takes the last one back, "
+                     "Q (or Enter, or closing the window) saves, Esc cancels")
     parser.add_argument("input", type=Path, help="scan to pick on (PLY, PCD, ...)")
     parser.add_argument("-o", "--output", type=Path, required=True, metavar="L.json",
                         help="landmarks JSON to write")

@@ -18,6 +18,9 @@ log = logging.getLogger(__name__)
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
+    parser.epilog = ("keys in the window: P parts, H HKS ([ and ] change the scale), C the "
+                     "file's own colours, L landmarks on/off, Q quit; mouse: drag turns, "
+                     "ctrl+drag pans, wheel zooms")
     parser.add_argument("file", nargs="?", type=Path, help="scan or result to show (PLY, ...)")
     parser.add_argument("--compare", nargs=2, type=Path, metavar=("A", "B"),
                         help="show two results side by side with linked views "
