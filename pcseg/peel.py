@@ -112,6 +112,7 @@ def peel_parts(
     labels: np.ndarray,
     remaining: np.ndarray,
     head_top: np.ndarray | None = None,
+    bounds: dict[int, np.ndarray] | None = None,
 ) -> None:
     """Cut ``parts`` in order with equation 14, updating ``labels`` and ``remaining`` in place.
 
@@ -129,6 +130,10 @@ def peel_parts(
         Nodes not yet labelled; the cut parts are removed from it.
     head_top : (h,) int, optional
         Nodes at the top of the head, the fifth tip.
+    bounds : dict of int to (r,) int, optional
+        Part id -> nodes to measure eq. 14's radius to, instead of the
+        proximal landmark's ring (e.g. the whole ring where an arm meets the
+        torso, rather than the armpit alone).
 
     A part that starts at a tip (hand or foot) takes only points nearer that
     tip than any other tip (its geodesic Voronoi cell): when two tips touch,
@@ -139,7 +144,8 @@ def peel_parts(
         distal, proximal = PART_BOUNDING_LANDMARKS[part]
         piece = _main_piece(graph, remaining)
         d = _subgraph_distances(graph, piece, rings[distal])
-        reach = d[_usable_anchor(graph, piece, rings[proximal])]
+        target = bounds[part] if bounds and part in bounds else rings[proximal]
+        reach = d[_usable_anchor(graph, piece, target)]
         reach = reach[np.isfinite(reach)]
         if len(reach) == 0:
             log.debug("part %d: %s unreachable from %s; nothing cut", part, proximal, distal)

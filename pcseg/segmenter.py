@@ -211,7 +211,11 @@ def _locate_and_peel(work, graph, alive, candidates, override, diagnostics):
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
     labels = np.full(len(work), BACKGROUND, dtype=np.int64)
     remaining = alive.copy()
-    peel_parts(graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]))
+    # upper arms and thighs end at the whole ring where the limb meets the
+    # torso (over the shoulder, along the groin), not at one point of it
+    bounds = {part: named[tip].root_ring for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
+              if len(named[tip].root_ring) and not {"fp3", "fp6", "fp11"} & set(override)}
+    peel_parts(graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
     else:

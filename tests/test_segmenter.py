@@ -1,0 +1,95 @@
+"""The method end to end on synthetic scans: labels, landmarks, override, invariance."""
+
+import numpy as np
+import pytest
+
+import data_synth
+from pcseg.metrics import score_labels
+from pcseg.parts import LANDMARK_KEYS
+from pcseg.segmenter import Segmenter
+
+
+@pytest.fixture(scope="module")
+def a_pose():
+    return data_synth.generate_case("a_pose", seed=5)
+
+
+@pytest.fixture(scope="module")
+def a_pose_fit(a_pose):
+    return Segmenter().fit(a_pose.points)
+
+
+def test_every_point_gets_exactly_one_body_label(a_pose, a_pose_fit):
+    labels = a_pose_fit.labels_
+    assert labels.shape == (len(a_pose.points),)
+    assert labels.dtype == np.int64
+    assert labels.min() >= 0 and labels.max() <= 11
+    body = a_pose.labels > 0
+    assert np.all(labels[body] > 0)
+    assert set(np.unique(labels)) >= set(range(1, 12)), "all eleven parts appear"
+
+
+def test_a_pose_beats_the_kmeans_baseline(a_pose, a_pose_fit):
+    from pcseg.baseline import KMeansSegmenter
+
+    h = a_pose.meta["stature_m"]
+    s = score_labels(a_pose_fit.labels_, a_pose.labels, a_pose.points, h,
+                     predicted_landmarks=a_pose_fit.landmarks_, true_landmarks=a_pose.landmarks)
+    km = KMeansSegmenter(random_state=0).fit(a_pose.points)
+    s_km = score_labels(km.labels_, a_pose.labels, a_pose.points, h, clusters=True)
+    assert s.left_right_correct
+    assert s.accuracy > s_km.accuracy + 0.1
+    assert s.miou > s_km.miou + 0.1
+    assert s.median_landmark_error < 0.05
+
+
+def test_landmarks_are_all_there_in_input_coordinates(a_pose, a_pose_fit):
+    assert list(a_pose_fit.landmarks_) == list(LANDMARK_KEYS)
+    lo, hi = a_pose.points.min(axis=0), a_pose.points.max(axis=0)
+    for key, xyz in a_pose_fit.landmarks_.items():
+        assert xyz.shape == (3,) and np.all(np.isfinite(xyz))
+        assert np.all(xyz >= lo - 0.05) and np.all(xyz <= hi + 0.05), key
+        assert 0.0 <= a_pose_fit.confidence_[key] <= 1.0
+
+
+def test_user_landmarks_override_the_automatic_ones(a_pose, a_pose_fit):
+    # swap the names of the hands: the user says the other hand is the left one
+    override = {"fp1": a_pose_fit.landmarks_["fp4"], "fp4": a_pose_fit.landmarks_["fp1"]}
+    swapped = Segmenter(landmarks=override).fit(a_pose.points)
+    assert np.allclose(swapped.landmarks_["fp1"], override["fp1"])
+    assert swapped.confidence_["fp1"] == 1.0
+    hand_auto = a_pose_fit.labels_ == 1
+    # what was the automatic left lower arm is now mostly the right lower arm
+    assert np.mean(swapped.labels_[hand_auto] == 3) > 0.8
+
+
+def test_unknown_override_key_is_refused(a_pose):
+    from pcseg.errors import InputError
+
+    with pytest.raises(InputError, match="unknown landmark"):
+        Segmenter(landmarks={"fp99": np.zeros(3)}).fit(a_pose.points)
+
+
+def test_millimetres_give_a_consistent_result(a_pose, a_pose_fit):
+    """The same body in millimetres: sides, landmarks and accuracy agree.
+
+    (The working subsample is not bit-identical across units, so boundary
+    points may move; the result must not.)
+    """
+    mm = Segmenter().fit(a_pose.points * 1000.0)
+    h = a_pose.meta["stature_m"]
+    s_m = score_labels(a_pose_fit.labels_, a_pose.labels, a_pose.points, h)
+    s_mm = score_labels(mm.labels_, a_pose.labels, a_pose.points, h)
+    assert s_mm.left_right_correct and s_m.left_right_correct
+    assert abs(s_m.accuracy - s_mm.accuracy) < 0.06
+    gaps = [np.linalg.norm(mm.landmarks_[k] / 1000.0 - a_pose_fit.landmarks_[k]) / h
+            for k in LANDMARK_KEYS]
+    assert np.median(gaps) < 0.03
+
+
+def test_nan_points_are_background(a_pose):
+    pts = a_pose.points.copy()
+    pts[::200] = np.nan
+    fit = Segmenter().fit(pts)
+    assert np.all(fit.labels_[::200] == 0)
+    assert np.all(fit.labels_[np.all(np.isfinite(pts), axis=1) & (a_pose.labels > 0)] > 0)
