@@ -126,8 +126,8 @@ class ViewerWindow:
     mode : {"parts", "hks", "file"}, optional
         Initial colouring; default parts, or the file's colours for an
         unlabelled coloured file.
-    text_scale : int
-        Overlay font scale (1: 16 px lines).
+    text_scale : int, optional
+        Overlay font scale (1: 16 px lines); default 1, 2 from 1350 pixels high.
     title : str
         Window title.
     hks_index : int
@@ -147,7 +147,7 @@ class ViewerWindow:
         visible: bool = True,
         point_size: float = 3.0,
         mode: str | None = None,
-        text_scale: int = 1,
+        text_scale: int | None = None,
         title: str = "pcseg view",
         hks_index: int = N_HKS_TIMES // 2 - 1,
         show_landmarks: bool = True,
@@ -157,7 +157,7 @@ class ViewerWindow:
         if mode is not None and mode not in MODES:
             raise ValueError(f"mode should be one of {MODES}, is {mode!r}")
         self.panes = panes
-        self.text_scale = text_scale
+        self.text_scale = int(text_scale) if text_scale else max(1, round(height / 900))
         if not 0 <= hks_index < N_HKS_TIMES:
             raise ValueError(f"hks_index should be in 0..{N_HKS_TIMES - 1}, is {hks_index}")
         self.hks_index = int(hks_index)
