@@ -70,27 +70,34 @@ class Segment:
     def sdf(self, points: np.ndarray) -> np.ndarray:
         """Signed distance of ``points`` (n, 3) to the segment; (n,) float, clamped at ``_FAR``."""
         out = np.full(len(points), _FAR)
-        sel = _in_box(points, *self.bounds())
+        sel = _in_box(points.T, *self.bounds())
         if len(sel) == 0:
             return out
         sub = points[sel]
+        columns = np.ascontiguousarray(sub.T)
         vals = np.full(len(sub), _FAR)
         for prim, k in self.primitives:
-            idx = _in_box(sub, *prim.bounds())
+            idx = _in_box(columns, *prim.bounds())
             if len(idx) == 0:
                 continue
-            d = np.minimum(prim.sdf(sub[idx]), _FAR)
-            vals[idx] = smooth_min(vals[idx], d, k)
+            full = len(idx) == len(sub)
+            d = np.minimum(prim.sdf(sub if full else sub[idx]), _FAR)
+            if full:
+                vals = smooth_min(vals, d, k)
+            else:
+                vals[idx] = smooth_min(vals[idx], d, k)
         out[sel] = vals
         return out
 
 
-def _in_box(points: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
-    """Indices of ``points`` within ``_FAR`` of the box ``lo``..``hi``."""
+def _in_box(columns: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> np.ndarray:
+    """Indices of the points (given as (3, n) coordinate rows) within ``_FAR`` of a box."""
     lo = lo - _FAR
     hi = hi + _FAR
-    x, y, z = points[:, 0], points[:, 1], points[:, 2]
-    mask = (x > lo[0]) & (x < hi[0]) & (y > lo[1]) & (y < hi[1]) & (z > lo[2]) & (z < hi[2])
+    x, y, z = columns
+    mask = (x > lo[0]) & (x < hi[0])
+    mask &= (y > lo[1]) & (y < hi[1])
+    mask &= (z > lo[2]) & (z < hi[2])
     return np.flatnonzero(mask)
 
 

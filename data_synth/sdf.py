@@ -47,7 +47,7 @@ class RoundCone:
         sin = float(np.clip((self.ra - self.rb) / length, -0.999, 0.999))
         cos = float(np.sqrt(1.0 - sin * sin))
         along = x * cos - y * sin
-        d_a = np.sqrt(x * x + y * y) - self.ra
+        d_a = np.sqrt(np.maximum(x * x + y * y, 0.0)) - self.ra
         d_b = np.sqrt((x - length) ** 2 + y * y) - self.rb
         d_side = x * sin + y * cos - self.ra
         return np.where(along < 0.0, d_a, np.where(along > length * cos, d_b, d_side))
@@ -78,11 +78,12 @@ class Ellipsoid:
 
     def sdf(self, points: np.ndarray) -> np.ndarray:
         """Approximate signed distance (exact on the surface); (n,) float."""
-        local = (points - self.centre) @ self.rotation
-        r = np.asarray(self.radii, dtype=np.float64)
-        k0 = np.linalg.norm(local / r, axis=1)
-        k1 = np.linalg.norm(local / (r * r), axis=1)
-        return np.where(k1 > 1e-12, k0 * (k0 - 1.0) / np.maximum(k1, 1e-12), -float(r.min()))
+        inv = 1.0 / np.asarray(self.radii, dtype=np.float64)
+        scaled = (points - self.centre) @ (self.rotation * inv)  # local coordinates / radii
+        k0 = np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
+        scaled *= inv
+        k1 = np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
+        return np.where(k1 > 1e-12, k0 * (k0 - 1.0) / np.maximum(k1, 1e-12), -1.0 / float(inv.max()))
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned bounding box ``(lo, hi)``, each (3,) float."""
