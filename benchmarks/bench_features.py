@@ -52,7 +52,9 @@ def make_scan(n: int, seed: int = 0, pose: str = "t_pose") -> tuple[np.ndarray, 
     centre = body[:, :2].mean(axis=0)
     rad = 1.2 * np.sqrt(rng.random(n_floor))
     ang = rng.uniform(0, 2 * np.pi, n_floor)
-    floor = np.c_[centre + np.c_[rad * np.cos(ang), rad * np.sin(ang)], rng.normal(0, 0.002, n_floor)]
+    floor = np.c_[
+        centre + np.c_[rad * np.cos(ang), rad * np.sin(ang)], rng.normal(0, 0.002, n_floor)
+    ]
     floor[:, 2] += v[:, 2].min()
     out = rng.uniform(-2.5, 2.5, (n_out, 3)) + [centre[0], centre[1], 1.0]
     pts = np.vstack([body, floor, out])
@@ -102,7 +104,9 @@ def child(path: str, accuracy: bool) -> dict:
         full = SpectralBasis.from_points(uniq, n_eigs=len(res.basis.evals))
         out["full_res_basis_s"] = time.perf_counter() - t1
         times = res.times
-        h_full = normalize_hks(heat_kernel_signature(full.evals, full.evecs, times), full.evals, times, full.area)
+        h_full = normalize_hks(
+            heat_kernel_signature(full.evals, full.evecs, times), full.evals, times, full.area
+        )
         h_full = h_full[inv.ravel()]
         h_work = carry_to_input(prep, res.hks, scan.points)[body]
         rel = np.abs(h_work - h_full) / h_full
@@ -116,10 +120,45 @@ def child(path: str, accuracy: bool) -> dict:
     return out
 
 
+def _say(text: str) -> None:
+    sys.stdout.write(text + "\n")
+
+
+def _report(n: int, row: dict) -> None:
+    _say(
+        f"{n:>9,d} points  body {row['n_body']:>8,d}  working {row['n_working']:>6,d}  "
+        f"candidates {row['n_candidates']:>3d}  ({row['units']}, up {row['up']})"
+    )
+    _say(
+        "           read {read_s:6.2f} s  prepare {prepare_s:6.2f} s  "
+        "laplacian {laplacian_s:6.2f} s  eigs {eigs_s:6.2f} s  hks {hks_s:5.3f} s  "
+        "features {features_s:5.3f} s".format(**row)
+    )
+    _say(
+        f"           file -> candidates {row['file_to_candidates_s']:6.2f} s   "
+        f"peak RSS {row['peak_rss_mb']:7.0f} MB "
+        f"(after imports {row['rss_after_imports_mb']:.0f} MB)"
+    )
+    if "hks_median_rel_err" in row:
+        per_t = ", ".join(f"{100 * e:.2f}" for e in row["hks_median_rel_err_per_t"])
+        _say(
+            f"           vs full resolution ({row['n_body']:,d} body points, "
+            f"basis {row['full_res_basis_s']:.1f} s): "
+            f"HKS median rel. error {100 * row['hks_median_rel_err']:.2f}% (per t: {per_t} %), "
+            f"p95 {100 * row['hks_p95_rel_err']:.1f}%, "
+            f"eigenvalues within {100 * row['eigenvalue_rel_diff_max']:.1f}%"
+        )
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", type=int, nargs="+", default=[10_000, 100_000, 1_000_000])
-    ap.add_argument("--accuracy", type=int, default=100_000, help="size at which to compare with full resolution (0: skip)")
+    ap.add_argument(
+        "--accuracy",
+        type=int,
+        default=100_000,
+        help="size at which to compare with full resolution (0: skip)",
+    )
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--pose", default="t_pose")
     ap.add_argument("--child", help=argparse.SUPPRESS)
@@ -146,27 +185,9 @@ def main(argv: list[str] | None = None) -> int:
                 return 1
             row = json.loads(proc.stdout.strip().splitlines()[-1])
             rows.append(row)
-            print(
-                f"{n:>9,d} points  body {row['n_body']:>8,d}  working {row['n_working']:>6,d}  "
-                f"candidates {row['n_candidates']:>3d}  ({row['units']}, up {row['up']})"
-            )
-            print(
-                "           read {read_s:6.2f} s  prepare {prepare_s:6.2f} s  laplacian {laplacian_s:6.2f} s  "
-                "eigs {eigs_s:6.2f} s  hks {hks_s:5.3f} s  features {features_s:5.3f} s".format(**row)
-            )
-            print(
-                f"           file -> candidates {row['file_to_candidates_s']:6.2f} s   "
-                f"peak RSS {row['peak_rss_mb']:7.0f} MB (after imports {row['rss_after_imports_mb']:.0f} MB)"
-            )
-            if "hks_median_rel_err" in row:
-                print(
-                    f"           vs full resolution ({row['n_body']:,d} body points, basis {row['full_res_basis_s']:.1f} s): "
-                    f"HKS median rel. error {100 * row['hks_median_rel_err']:.2f}% "
-                    f"(per t: {', '.join(f'{100 * e:.2f}' for e in row['hks_median_rel_err_per_t'])} %), "
-                    f"p95 {100 * row['hks_p95_rel_err']:.1f}%, eigenvalues within {100 * row['eigenvalue_rel_diff_max']:.1f}%"
-                )
+            _report(n, row)
             sys.stdout.flush()
-    print(f"load average at the end: {os.getloadavg()[0]:.2f} (2 cores)")
+    _say(f"load average at the end: {os.getloadavg()[0]:.2f} (2 cores)")
     return 0
 
 

@@ -45,6 +45,7 @@ __all__ = [
     "feature_points",
     "detect_features",
     "input_point_hks",
+    "carry_to_input",
     "DEFAULT_MERGE_RADIUS",
 ]
 
@@ -118,7 +119,8 @@ def dhks_score(hks: np.ndarray, neighbours: np.ndarray) -> np.ndarray:
     neighbours = np.asarray(neighbours)
     if hks.ndim != 2 or neighbours.ndim != 2 or len(neighbours) != len(hks):
         raise InputError(
-            f"hks (w, T) and neighbours (w, k) should agree, shapes are {hks.shape}, {neighbours.shape}"
+            "hks (w, T) and neighbours (w, k) should agree, "
+            f"shapes are {hks.shape}, {neighbours.shape}"
         )
     k = neighbours.shape[1]
     return k - hks[neighbours].sum(axis=1) / hks
@@ -152,7 +154,11 @@ def local_maxima(hks: np.ndarray, graph: sparse.spmatrix) -> np.ndarray:
     return out
 
 
-def top_points(p: np.ndarray, l: int = 50, eligible: np.ndarray | None = None) -> list[np.ndarray]:
+def top_points(
+    p: np.ndarray,
+    l: int = 50,  # noqa: E741 - the paper's name
+    eligible: np.ndarray | None = None,
+) -> list[np.ndarray]:
     """The l points of largest p_t at each t (Steps 3-4).
 
     Parameters
@@ -178,7 +184,9 @@ def top_points(p: np.ndarray, l: int = 50, eligible: np.ndarray | None = None) -
     return out
 
 
-def surface_graph(points: np.ndarray, L: sparse.spmatrix | None = None, k: int = 8) -> sparse.csr_matrix:
+def surface_graph(
+    points: np.ndarray, L: sparse.spmatrix | None = None, k: int = 8
+) -> sparse.csr_matrix:
     """A graph along the surface, edges weighted by length.
 
     Parameters
@@ -257,7 +265,7 @@ def feature_points(
     hks: np.ndarray,
     *,
     k: int = 5,
-    l: int = 50,
+    l: int = 50,  # noqa: E741 - the paper's name
     graph: sparse.spmatrix | None = None,
     merge_radius: float | None = None,
     neighbours: np.ndarray | None = None,
@@ -410,7 +418,7 @@ def detect_features(
     units: str | float | None = None,
     up: str | None = None,
     k: int = 5,
-    l: int = 50,
+    l: int = 50,  # noqa: E741 - the paper's name
     times: np.ndarray | None = None,
     n_times: int = 8,
     n_eigs: int = DEFAULT_N_EIGS,
@@ -458,7 +466,9 @@ def detect_features(
     t1 = time.perf_counter()
     timings["prepare_s"] = t1 - t0
     if basis is None:
-        basis = SpectralBasis.from_points(prepared.working_points, prepared.working_faces, n_eigs=n_eigs)
+        basis = SpectralBasis.from_points(
+            prepared.working_points, prepared.working_faces, n_eigs=n_eigs
+        )
     t2 = time.perf_counter()
     timings["laplacian_s"] = basis.diagnostics.get("laplacian_s", np.nan)
     timings["eigs_s"] = basis.diagnostics.get("eigs_s", np.nan)
@@ -486,7 +496,9 @@ def detect_features(
         "area_m2": basis.area,
         "n_candidates": int(len(cand)),
     }
-    log.info("%d feature candidates from %d times (%.2f s)", len(cand), len(times), timings["total_s"])
+    log.info(
+        "%d feature candidates from %d times (%.2f s)", len(cand), len(times), timings["total_s"]
+    )
     return FeatureResult(
         prepared=prepared,
         basis=basis,
@@ -535,7 +547,9 @@ def input_point_hks(
     if prepared is None:
         prepared = prepare_scan(points, faces, units=units, up=up, target_points=target_points)
     if basis is None:
-        basis = SpectralBasis.from_points(prepared.working_points, prepared.working_faces, n_eigs=n_eigs)
+        basis = SpectralBasis.from_points(
+            prepared.working_points, prepared.working_faces, n_eigs=n_eigs
+        )
     times = diffusion_times(basis.evals, n_times)
     hks = normalize_hks(
         heat_kernel_signature(basis.evals, basis.evecs, times), basis.evals, times, basis.area

@@ -112,7 +112,7 @@ def features_figure(
     ]
     colours = ["tab:red", "tab:orange", "tab:blue", "tab:green"]
     ax = axes[0, 0]
-    for (name, i), col in zip(four, colours):
+    for (name, i), col in zip(four, colours, strict=True):
         ax.loglog(dense_t, dense[i], color=col, label=name)
     for t in result.times:
         ax.axvline(t, color="0.85", lw=0.6, zorder=0)
@@ -122,7 +122,7 @@ def features_figure(
     ax.legend(fontsize=7)
     ax = axes[0, 1]
     _body(ax, uv)
-    for (name, i), col in zip(four, colours):
+    for (_, i), col in zip(four, colours, strict=True):
         ax.scatter(*uv[i], s=60, c=col, edgecolors="k", zorder=3)
     ax.set_title("the four points")
 
@@ -138,9 +138,11 @@ def features_figure(
         ax.set_title(f"Fig. 3: t = {result.times[ti]:.3g} m$^2$, k = {k}: {len(sel)} points")
 
     # -- Figure 5: union and merged candidates for several l
-    for ax, lv in zip(axes[1, :3], l_values):
+    for ax, lv in zip(axes[1, :3], l_values, strict=False):
         union = np.unique(np.concatenate(top_points(p, int(lv), eligible)))
-        cand, _, _ = feature_points(pts, result.hks, k=k, l=int(lv), graph=graph, merge_radius=radius, neighbours=nb)
+        cand, _, _ = feature_points(
+            pts, result.hks, k=k, l=int(lv), graph=graph, merge_radius=radius, neighbours=nb
+        )
         _body(ax, uv)
         ax.scatter(uv[union, 0], uv[union, 1], s=6, c="tab:blue", linewidths=0, zorder=2)
         ax.scatter(uv[cand, 0], uv[cand, 1], s=50, c="tab:red", edgecolors="k", zorder=3)

@@ -56,7 +56,9 @@ def diffusion_times(
     """
     evals = np.asarray(evals, dtype=float)
     if evals.ndim != 1 or len(evals) < 2 or not np.all(np.isfinite(evals)):
-        raise InputError(f"`evals` should be a finite (k,) array with k >= 2, shape is {evals.shape}")
+        raise InputError(
+            f"`evals` should be a finite (k,) array with k >= 2, shape is {evals.shape}"
+        )
     if n_times < 1:
         raise InputError(f"n_times should be at least 1, got {n_times}")
     if t_min is None and not evals[-1] > 0:
@@ -64,7 +66,9 @@ def diffusion_times(
     lo = _LN10x4 / float(evals[-1]) if t_min is None else float(t_min)
     hi = _LN10x4 / _first_nonzero(evals) if t_max is None else float(t_max)
     if not 0 < lo < hi:
-        raise InputError(f"diffusion time range should satisfy 0 < t_min < t_max, got {lo:g}, {hi:g}")
+        raise InputError(
+            f"diffusion time range should satisfy 0 < t_min < t_max, got {lo:g}, {hi:g}"
+        )
     if n_times == 1:
         return np.array([np.sqrt(lo * hi)])
     return np.geomspace(lo, hi, n_times)

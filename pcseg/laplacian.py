@@ -42,7 +42,8 @@ def _check_points(points: np.ndarray, what: str) -> np.ndarray:
     bad = ~np.all(np.isfinite(points), axis=1)
     if bad.any():
         raise InputError(
-            f"`{what}` has {int(bad.sum())} non-finite points (first at row {int(np.argmax(bad))}); "
+            f"`{what}` has {int(bad.sum())} non-finite points "
+            f"(first at row {int(np.argmax(bad))}); "
             "drop them first (pcseg.prepare.prepare_scan does)"
         )
     return points
@@ -90,7 +91,9 @@ def laplacian(
                 "(pcseg.prepare.prepare_scan does)"
             )
         k = int(min(n_neighbors, n - 1))
-        L, M = robust_laplacian.point_cloud_laplacian(points, mollify_factor=mollify_factor, n_neighbors=k)
+        L, M = robust_laplacian.point_cloud_laplacian(
+            points, mollify_factor=mollify_factor, n_neighbors=k
+        )
     else:
         faces = np.ascontiguousarray(faces, dtype=np.int64)
         if faces.ndim != 2 or faces.shape[1] != 3:

@@ -29,6 +29,7 @@ Steps, in order:
 from __future__ import annotations
 
 import logging
+import time
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -156,11 +157,18 @@ def _count_voxels(points: np.ndarray, size: float, lo: np.ndarray) -> int:
     return int(len(np.unique(_voxel_keys(points, size, lo))))
 
 
-def voxel_size_for_count(points: np.ndarray, target: int, lo: np.ndarray | None = None) -> float:
+def voxel_size_for_count(
+    points: np.ndarray,
+    target: int,
+    lo: np.ndarray | None = None,
+    tolerance: float = 0.05,
+    max_steps: int = 6,
+) -> float:
     """Voxel size whose grid has about ``target`` occupied voxels.
 
-    On a surface the occupied count goes as size**-2, which a few fixed-point
-    steps exploit.
+    On a surface the occupied count goes roughly as size**-2; the search
+    steps by that law until the target is bracketed, then by secants in
+    log-log. Sizes are rounded to 3 significant digits at every step.
 
     Parameters
     ----------
@@ -169,6 +177,10 @@ def voxel_size_for_count(points: np.ndarray, target: int, lo: np.ndarray | None 
         Wanted number of occupied voxels.
     lo : (3,) float, optional
         Grid corner (default: the points' minimum).
+    tolerance : float
+        Accepted relative miss of the count.
+    max_steps : int
+        Most counts to try; the best one tried is returned.
 
     Returns
     -------
@@ -176,16 +188,41 @@ def voxel_size_for_count(points: np.ndarray, target: int, lo: np.ndarray | None 
         In the points' units.
     """
     lo = points.min(axis=0) if lo is None else lo
-    extent = float(np.max(points.max(axis=0) - lo))
-    if extent <= 0:
-        return 1.0
-    size = _round3(extent / np.sqrt(max(target, 1) / 6.0))  # box surface ~ 6 extent^2
-    for _ in range(6):
+    q_lo, q_hi = np.quantile(points, [0.01, 0.99], axis=0)
+    extent = float(np.max(q_hi - q_lo))  # of the bulk: stray points would inflate it
+    if not extent > 0:
+        extent = float(np.max(points.max(axis=0) - lo))
+        if not extent > 0:
+            return 1.0
+    target = max(int(target), 1)
+    size = _round3(extent / np.sqrt(target / 6.0))  # box surface ~ 6 extent^2
+    small: tuple[float, int] | None = None  # (size, count) with count > target
+    large: tuple[float, int] | None = None  # (size, count) with count < target
+    tried: list[tuple[float, float]] = []
+    for _ in range(max_steps):
         count = _count_voxels(points, size, lo)
-        if abs(count - target) <= 0.03 * target or count == 0:
+        tried.append((abs(np.log(max(count, 1) / target)), size))
+        if abs(count - target) <= tolerance * target or count == 0:
             break
-        size = _round3(size * float(np.clip(np.sqrt(count / target), 0.5, 2.0)))
-    return float(size)
+        if count > target:
+            small = (size, count)
+        else:
+            large = (size, count)
+        if small is not None and large is not None:
+            # secant in log-log between the bracketing sizes
+            slope = np.log(small[1] / large[1]) / np.log(small[0] / large[0])
+            guess = small[0] * (target / small[1]) ** (1.0 / slope) if slope < 0 else np.nan
+            if not small[0] < guess < large[0]:
+                guess = np.sqrt(small[0] * large[0])
+        else:
+            guess = size * float(np.clip(np.sqrt(max(count, 1) / target), 0.25, 4.0))
+        new = _round3(guess)
+        if new == size:
+            break
+        size = new
+    # the count is not monotonic in the size (a flat floor may straddle one
+    # layer of voxels or two): keep the best size tried
+    return float(min(tried)[1])
 
 
 def _round3(x: float) -> float:
@@ -247,6 +284,11 @@ def voxel_representatives(
 # --------------------------------------------------------------------------- floor
 
 
+def _others(a: int) -> list[int]:
+    """The two axes other than ``a``."""
+    return [b for b in range(3) if b != a]
+
+
 def _find_floor(
     reps: np.ndarray, voxel: float, min_fraction: float = 0.04
 ) -> tuple[str, np.ndarray, np.ndarray, float] | None:
@@ -283,21 +325,27 @@ def _find_floor(
         others = [b for b in range(3) if b != a]
         for sign in (1.0, -1.0):
             coord = sign * reps[:, a]
-            # stray points may lie below the floor: start from the 1% quantile
-            start = float(np.quantile(coord, 0.01)) - 6 * voxel
+            # the densest thin layer near the low end of the bulk (5-95% quantiles:
+            # stray points, a few % of the voxels, may lie below the floor)
+            q05, q95 = np.quantile(coord, [0.05, 0.95])
+            reach = 0.25 * (q95 - q05)
+            start = q05 - reach
             height = coord - start
-            near = (height >= 0) & (height < 18 * voxel)
+            near = (height >= 0) & (height < 2 * reach)
             if near.sum() < min_fraction * v:
                 continue
-            # densest thin layer near the extreme: a histogram in voxel-size bins
-            hist = np.bincount(np.floor(np.maximum(height[near], 0) / voxel).astype(int))
+            hist = np.bincount(np.floor(height[near] / voxel).astype(int))
             peak = int(np.argmax(hist))
             slab = near & (height >= (peak - 1.5) * voxel) & (height < (peak + 2.5) * voxel)
             frac = slab.sum() / v
+            if np.mean(height < (peak - 1.5) * voxel) > 0.05:  # not at the end: no floor
+                continue
             if frac < min_fraction:
                 continue
             flat = reps[slab][:, others]
-            q_lo, q_hi = np.quantile(flat, [0.01, 0.99], axis=0)  # stray points in the slab don't count
+            q_lo, q_hi = np.quantile(
+                flat, [0.01, 0.99], axis=0
+            )  # stray points in the slab don't count
             span = q_hi - q_lo
             full = hi_all[others] - lo_all[others]
             # a floor is a filled area, not the silhouette of a flat body seen edge-on
@@ -330,9 +378,17 @@ def _find_floor(
         inl = new
     if normal @ want < np.cos(np.radians(25)):  # a floor must face its axis
         return None
-    if sigma > voxel:  # not flat
+    flat_span = np.quantile(reps[inl] - centre, [0.05, 0.95], axis=0)
+    extent_in_plane = float(np.min(np.abs(np.diff(flat_span, axis=0))[0][_others(a)]))
+    log.debug(
+        "floor candidate %s: sigma %.3g, voxel %.3g, span %.3g", up, sigma, voxel, extent_in_plane
+    )
+    # not flat: a floor is as thin as the scanner's noise, far thinner than it is wide
+    if sigma > voxel or sigma > 0.01 * extent_in_plane:
         return None
-    band = 3.0 * sigma + 0.1 * voxel
+    # 4 sigma: at 3 sigma a few floor points per 10,000 stay, and those next to a
+    # foot join the body as one-point protrusions (measured on data_synth)
+    band = 4.0 * sigma + 0.1 * voxel
     return up, centre, normal, float(band)
 
 
@@ -432,13 +488,17 @@ def prepare_scan(
     if faces is not None:
         faces = _clean_faces(faces, n)
     if target_points < MIN_WORKING_POINTS:
-        raise InputError(f"target_points should be at least {MIN_WORKING_POINTS}, got {target_points}")
+        raise InputError(
+            f"target_points should be at least {MIN_WORKING_POINTS}, got {target_points}"
+        )
     diag: dict = {"n_input": n, "n_nonfinite": int(n - finite.sum())}
 
     fin_idx = np.flatnonzero(finite)
     fpts = points[fin_idx]
     lo = fpts.min(axis=0)
 
+    _tick = time.perf_counter()
+    timings: dict = {}
     # -- cleaning grid
     # a few points per voxel at least, so that neighbouring voxels touch
     clean_size = voxel_size_for_count(fpts, int(min(clean_points, max(len(fpts) // 3, 100))), lo)
@@ -447,6 +507,7 @@ def prepare_scan(
     diag["clean_voxel"] = clean_size
     diag["n_clean_voxels"] = int(len(reps))
 
+    timings["clean_grid_s"], _tick = time.perf_counter() - _tick, time.perf_counter()
     # -- floor: found on the representatives, removed point by point
     floor_up = None
     not_floor = np.ones(len(fpts), dtype=bool)
@@ -469,6 +530,7 @@ def prepare_scan(
     diag["floor_up"] = floor_up
     diag["n_floor_points"] = int((~not_floor).sum())
 
+    timings["floor_s"], _tick = time.perf_counter() - _tick, time.perf_counter()
     # -- components (stray outliers and small clusters)
     keep_rep = np.ones(len(reps), dtype=bool)
     # linking radius: a few voxels, or a few sampling spacings where the scan is sparser
@@ -490,11 +552,14 @@ def prepare_scan(
     if len(body_pts) < MIN_WORKING_POINTS:
         raise InputError(f"only {len(body_pts)} body points left after cleaning")
 
-    # -- units and up axis
+    timings["components_s"], _tick = time.perf_counter() - _tick, time.perf_counter()
+    # -- units and up axis, guessed on the body's cleaning representatives
+    # (an even sample of the surface, and 10-100x fewer than the points)
+    body_rep_pts = rpts[keep_rep]
     if units is None:
-        guessed = guess_units(body_pts)
+        guessed = guess_units(body_rep_pts)
         if guessed is None:
-            size = float(np.max(np.ptp(body_pts, axis=0)))
+            size = float(np.max(np.ptp(body_rep_pts, axis=0)))
             raise InputError(
                 f"cannot guess the units: the body is {size:g} units long, not a person's size "
                 "in m, cm or mm; pass units explicitly (--units)"
@@ -505,21 +570,21 @@ def prepare_scan(
         units_name, scale = _parse_units(units)
         diag["units_guessed"] = False
     if up is None:
-        up_axis = floor_up if floor_up is not None else guess_up_axis(body_pts)
+        up_axis = floor_up if floor_up is not None else guess_up_axis(body_rep_pts)
         diag["up_guessed"] = "floor" if floor_up is not None else "longest_axis"
     else:
         up_axis = _parse_up(up)
         diag["up_guessed"] = False
     rotation = up_rotation(up_axis)
 
-    rotated = body_pts @ rotation.T
-    origin_rot = np.array(
-        [np.median(rotated[:, 0]), np.median(rotated[:, 1]), rotated[:, 2].min()]
-    )
+    rotated = body_rep_pts @ rotation.T
+    low = float(np.min(body_pts @ rotation[2]))
+    origin_rot = np.array([np.median(rotated[:, 0]), np.median(rotated[:, 1]), low])
     origin = origin_rot @ rotation  # back to input axes
     canonical = (body_pts - origin) @ rotation.T * scale
     body_idx = np.flatnonzero(body_mask)
 
+    timings["frame_s"], _tick = time.perf_counter() - _tick, time.perf_counter()
     # -- working set
     mesh_limit = 2 * target_points if mesh_max_points is None else mesh_max_points
     working_faces = None
@@ -539,6 +604,9 @@ def prepare_scan(
         body_reps = canonical[np.searchsorted(body_idx, fin_idx[reps[keep_rep]])]
         wsize = voxel_size_for_count(body_reps, target_points, wlo)
         wreps, _ = voxel_representatives(canonical, wsize, wlo)
+        if abs(len(wreps) - target_points) > 0.1 * target_points:  # the reps undercount
+            wsize = _round3(wsize * np.sqrt(len(wreps) / target_points))
+            wreps, _ = voxel_representatives(canonical, wsize, wlo)
         working_index = body_idx[wreps]
         working_points = canonical[wreps]
         diag["working_voxel_m"] = wsize
@@ -546,11 +614,14 @@ def prepare_scan(
     if w < MIN_WORKING_POINTS:
         raise InputError(f"the working set has only {w} points; the scan is too small")
 
+    timings["working_set_s"], _tick = time.perf_counter() - _tick, time.perf_counter()
     # -- map back
     tree = cKDTree(working_points)
     _, nearest = tree.query(canonical, k=1, workers=-1)
     input_to_working = np.full(n, -1, dtype=np.int64)
     input_to_working[body_idx] = nearest
+    timings["map_back_s"] = time.perf_counter() - _tick
+    diag["timings"] = timings
     diag.update(
         n_body=int(body_mask.sum()),
         n_background=int(n - body_mask.sum()),
@@ -561,7 +632,12 @@ def prepare_scan(
     )
     log.info(
         "prepared scan: %d points, %d body, %d working; units %s, up %s, height %.2f m",
-        n, diag["n_body"], w, units_name, up_axis, diag["height_m"],
+        n,
+        diag["n_body"],
+        w,
+        units_name,
+        up_axis,
+        diag["height_m"],
     )
     return PreparedScan(
         body_mask=body_mask,

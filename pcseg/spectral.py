@@ -77,7 +77,9 @@ def eigenpairs(
     """
     n = L.shape[0]
     if L.shape != (n, n) or M.shape != (n, n):
-        raise InputError(f"L and M should be square of one size, shapes are {L.shape} and {M.shape}")
+        raise InputError(
+            f"L and M should be square of one size, shapes are {L.shape} and {M.shape}"
+        )
     k = int(n_eigs)
     if not 1 <= k < n - 1:
         raise InputError(f"n_eigs should be between 1 and {n - 2} for {n} points, got {n_eigs}")
@@ -97,7 +99,14 @@ def eigenpairs(
             diag["fallback"] = f"eigsh retry with ncv={min(n - 1, 4 * k + 1)} after: {exc}"
             try:
                 evals, evecs = eigsh(
-                    L, k=k, M=M, sigma=sigma, which="LM", tol=tol, ncv=min(n - 1, 4 * k + 1), maxiter=n * 20
+                    L,
+                    k=k,
+                    M=M,
+                    sigma=sigma,
+                    which="LM",
+                    tol=tol,
+                    ncv=min(n - 1, 4 * k + 1),
+                    maxiter=n * 20,
                 )
             except (ArpackNoConvergence, RuntimeError) as exc2:  # pragma: no cover - rare
                 raise PcsegError(f"eigensolver failed on a {n}-point Laplacian: {exc2}") from exc2
@@ -190,5 +199,7 @@ class SpectralBasis:
         basis = cls(L=L, M=M, evals=evals, evecs=evecs, diagnostics=diag)
         diag["n_zero_eigenvalues"] = basis.n_components
         if basis.n_components > 1:
-            log.info("the surface has %d near-zero eigenvalues (separate pieces)", basis.n_components)
+            log.info(
+                "the surface has %d near-zero eigenvalues (separate pieces)", basis.n_components
+            )
         return basis

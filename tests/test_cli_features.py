@@ -54,8 +54,28 @@ def test_features_json_in_input_coordinates(case, scan_file, tmp_path, run_cli):
 def test_figure_and_options(scan_file, tmp_path, run_cli):
     out, fig = tmp_path / "f.json", tmp_path / "f.png"
     code, _, err = run_cli(
-        ["features", scan_file, "-o", out, "--figure", fig, "--units", "mm", "--up", "y",
-         "-k", "6", "-l", "30", "--n-times", "5", "--target-points", "3000", "--n-eigs", "50"]
+        [
+            "features",
+            scan_file,
+            "-o",
+            out,
+            "--figure",
+            fig,
+            "--units",
+            "mm",
+            "--up",
+            "y",
+            "-k",
+            "6",
+            "-l",
+            "30",
+            "--n-times",
+            "5",
+            "--target-points",
+            "3000",
+            "--n-eigs",
+            "50",
+        ]
     )
     assert code == 0, err
     assert fig.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"

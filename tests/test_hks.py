@@ -79,7 +79,9 @@ def test_normalised_hks_is_unit_free(ellipsoid_basis):
     t_mm = diffusion_times(b_mm.evals, 6)
     assert np.allclose(t_mm, t * 1e6, rtol=1e-6)
     h = normalize_hks(heat_kernel_signature(b.evals, b.evecs, t), b.evals, t, b.area)
-    h_mm = normalize_hks(heat_kernel_signature(b_mm.evals, b_mm.evecs, t_mm), b_mm.evals, t_mm, b_mm.area)
+    h_mm = normalize_hks(
+        heat_kernel_signature(b_mm.evals, b_mm.evecs, t_mm), b_mm.evals, t_mm, b_mm.area
+    )
     assert np.allclose(h, h_mm, rtol=1e-5)
 
 

@@ -26,7 +26,11 @@ def uv_sphere_mesh(n_lat: int = 24, n_lon: int = 48) -> tuple[np.ndarray, np.nda
     lat = np.linspace(0, np.pi, n_lat + 1)[1:-1]
     lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
     ring = np.stack(
-        [np.outer(np.sin(lat), np.cos(lon)), np.outer(np.sin(lat), np.sin(lon)), np.outer(np.cos(lat), np.ones(n_lon))],
+        [
+            np.outer(np.sin(lat), np.cos(lon)),
+            np.outer(np.sin(lat), np.sin(lon)),
+            np.outer(np.cos(lat), np.ones(n_lon)),
+        ],
         axis=-1,
     ).reshape(-1, 3)
     verts = np.vstack([[0, 0, 1], ring, [0, 0, -1]])

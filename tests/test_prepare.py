@@ -27,7 +27,7 @@ def capsule_surface(n: int, segments=SEGMENTS, seed: int = 0) -> np.ndarray:
     area = np.array([2 * np.pi * r * np.linalg.norm(b - a) + 4 * np.pi * r * r for a, b, r in segs])
     counts = rng.multinomial(3 * n, area / area.sum())
     out = []
-    for (a, b, r), c in zip(segs, counts):
+    for (a, b, r), c in zip(segs, counts, strict=True):
         ax = (b - a) / np.linalg.norm(b - a)
         d = rng.normal(size=(c, 3))
         d /= np.linalg.norm(d, axis=1, keepdims=True)
@@ -120,7 +120,7 @@ def test_nan_and_duplicate_points(body):
     assert len(np.unique(prep.working_points, axis=0)) == prep.n_working
     # duplicates map to the same working point as their originals
     dup = np.arange(500) != 7  # the NaN's duplicate is itself a body point
-    assert np.array_equal(prep.input_to_working[len(body):][dup], prep.input_to_working[:500][dup])
+    assert np.array_equal(prep.input_to_working[len(body) :][dup], prep.input_to_working[:500][dup])
     assert prep.input_to_working[len(body) + 7] >= 0
 
 

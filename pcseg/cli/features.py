@@ -23,20 +23,36 @@ log = logging.getLogger(__name__)
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("input", help="a scan: PLY, PCD, XYZ/PTS/TXT, OBJ, STL or OFF")
     parser.add_argument("-o", "--output", required=True, help="feature points JSON to write")
-    parser.add_argument("--figure", help="also draw the paper's Figures 2, 3, 5 for this scan (PNG)")
-    parser.add_argument("--units", help="input units: m, cm, mm or metres per unit (default: guess)")
+    parser.add_argument(
+        "--figure", help="also draw the paper's Figures 2, 3, 5 for this scan (PNG)"
+    )
+    parser.add_argument(
+        "--units", help="input units: m, cm, mm or metres per unit (default: guess)"
+    )
     parser.add_argument("--up", help="up axis: x, y, z, -x, -y, -z (default: guess)")
     parser.add_argument("-k", type=int, default=5, help="neighbours of DHKS, eq. 12 (default 5)")
-    parser.add_argument("-l", type=int, default=50, help="points kept per diffusion time (default 50)")
-    parser.add_argument("--n-times", type=int, default=8, help="number of diffusion times (default 8)")
-    parser.add_argument("--times", type=float, nargs="+", help="diffusion times in m^2 (default: from the spectrum)")
-    parser.add_argument("--n-eigs", type=int, default=DEFAULT_N_EIGS, help=f"eigenpairs (default {DEFAULT_N_EIGS})")
     parser.add_argument(
-        "--target-points", type=int, default=DEFAULT_TARGET_POINTS,
+        "-l", type=int, default=50, help="points kept per diffusion time (default 50)"
+    )
+    parser.add_argument(
+        "--n-times", type=int, default=8, help="number of diffusion times (default 8)"
+    )
+    parser.add_argument(
+        "--times", type=float, nargs="+", help="diffusion times in m^2 (default: from the spectrum)"
+    )
+    parser.add_argument(
+        "--n-eigs", type=int, default=DEFAULT_N_EIGS, help=f"eigenpairs (default {DEFAULT_N_EIGS})"
+    )
+    parser.add_argument(
+        "--target-points",
+        type=int,
+        default=DEFAULT_TARGET_POINTS,
         help=f"working subsample size (default {DEFAULT_TARGET_POINTS})",
     )
     parser.add_argument(
-        "--merge-radius", type=float, default=DEFAULT_MERGE_RADIUS,
+        "--merge-radius",
+        type=float,
+        default=DEFAULT_MERGE_RADIUS,
         help=f"redundancy merge radius in sqrt(surface area) (default {DEFAULT_MERGE_RADIUS})",
     )
     parser.add_argument("--force", action="store_true", help="allow overwriting an input file")
@@ -56,7 +72,9 @@ def result_payload(result, points, source: str | None = None) -> dict:
     prep = result.prepared
     idx = result.candidate_input_index
     cands = []
-    for rank, (i, score, times) in enumerate(zip(idx, result.candidate_scores, result.candidate_times)):
+    for rank, (i, score, times) in enumerate(
+        zip(idx, result.candidate_scores, result.candidate_times, strict=True)
+    ):
         cands.append(
             {
                 "rank": rank,
