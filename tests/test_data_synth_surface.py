@@ -7,7 +7,7 @@ import pytest
 
 from data_synth.anthropometry import BodyShape
 from data_synth.body import build_body
-from data_synth.poses import pose_spec
+from data_synth.poses import POSES, pose_spec
 from data_synth.surface import DEFAULT_STEP, extract_mesh
 
 
@@ -27,6 +27,18 @@ def test_mesh_is_closed_and_manifold(arms_down):
     _, counts = np.unique(edges, axis=0, return_counts=True)
     assert np.all(counts == 2)
     assert faces.min() == 0 and faces.max() == len(verts) - 1
+
+
+@pytest.mark.parametrize("pose", POSES)
+def test_every_posture_gives_one_closed_surface(pose):
+    _, verts, faces = _mesh(pose, BodyShape(stature_m=1.6, girth=1.2, sex="female"), seed=9)
+    edges = np.sort(np.concatenate([faces[:, [0, 1]], faces[:, [1, 2]], faces[:, [2, 0]]]), axis=1)
+    _, counts = np.unique(edges, axis=0, return_counts=True)
+    assert np.all(counts == 2)
+    # Euler characteristic of a sphere-like closed surface (a blend may add a handle,
+    # e.g. joined hands or arms resting on the body)
+    chi = len(verts) - len(counts) + len(faces)
+    assert chi <= 2 and chi % 2 == 0
 
 
 def test_normals_point_out_and_volume_is_human(arms_down):
