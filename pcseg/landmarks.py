@@ -430,16 +430,19 @@ def waist_centre(points: np.ndarray, torso: np.ndarray, perineum: np.ndarray, ne
     Returns
     -------
     centre : (3,) float
+    ring : (r,) int
+        Indices into ``points`` of the waist slice (where part 9 meets 10).
     confidence : float
         How much narrower the waist is than the widest searched slice.
     """
     axis = neck - perineum
     length = np.linalg.norm(axis)
     axis = axis / length
-    t = (points[torso] - perineum) @ axis / length
-    pts = points[torso]
+    index = np.flatnonzero(torso)
+    t = (points[index] - perineum) @ axis / length
+    pts = points[index]
     half = 0.5 * (hi - lo) / (n_slices - 1)
-    best, best_r, radii = None, np.inf, []
+    best, best_r, best_ring, radii = None, np.inf, None, []
     for s in np.linspace(lo, hi, n_slices):
         sel = np.abs(t - s) < half
         if sel.sum() < 10:
@@ -452,9 +455,9 @@ def waist_centre(points: np.ndarray, torso: np.ndarray, perineum: np.ndarray, ne
         r = float(np.mean(np.linalg.norm(flat, axis=1)))
         radii.append(r)
         if r < best_r:
-            best_r, best = r, centre
+            best_r, best, best_ring = r, centre, index[sel]
     if best is None:
-        return perineum + 0.37 * (neck - perineum), 0.0
+        return perineum + 0.37 * (neck - perineum), np.empty(0, dtype=np.int64), 0.0
     r = np.asarray(radii)
     confidence = float(np.clip((np.nanmax(r) / best_r - 1.0) / 0.2, 0.0, 1.0))
-    return best, confidence
+    return best, best_ring, confidence

@@ -200,7 +200,7 @@ def _locate_and_peel(work, graph, alive, candidates, override, diagnostics):
                         hips=(legs[0].root_centre, legs[1].root_centre))
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
-    neck, _, neck_conf = neck_centre(work, geodesic_distances(graph, head_top))
+    neck, neck_ring, neck_conf = neck_centre(work, geodesic_distances(graph, head_top))
     positions["fp13"] = neck
     confidence["fp13"] = role_conf * neck_conf
     positions.update({k: v for k, v in override.items() if k != "fp12"})
@@ -216,13 +216,18 @@ def _locate_and_peel(work, graph, alive, candidates, override, diagnostics):
     bounds = {part: named[tip].root_ring for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
               if len(named[tip].root_ring) and not {"fp3", "fp6", "fp11"} & set(override)}
     peel_parts(graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds)
+    waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
     else:
-        positions["fp12"], confidence["fp12"] = waist_centre(
+        positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
             work, remaining, positions["fp11"], positions["fp13"])
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
-    peel_parts(graph, rings, (9,), labels, remaining)
+    # the lower torso ends at the whole waist section, the head at the neck section
+    peel_parts(graph, rings, (9,), labels, remaining,
+               bounds={9: waist_ring} if len(waist_ring) else None)
+    if "fp13" not in override and len(neck_ring):
+        rings["fp13"] = neck_ring
     split_head(graph, rings, np.array([head_top]), labels, remaining)
     labels = fill_unlabelled(work, labels)
     diagnostics["head_top"] = work[head_top].tolist()
