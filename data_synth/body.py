@@ -289,7 +289,7 @@ def _resolve_target(sk: Skeleton, side: str, spec, torso: Segment) -> np.ndarray
         now = (target + palm_offset - sk.joints["waist"]) @ lateral
         return target + direction * (want - now) / max(direction @ lateral, 1e-3)
     # "torso": slide the palm (or wrist) until it rests on the torso's surface
-    probe = palm_offset if spec.hand is not None and spec.contact_dir[0] > 0.5 else np.zeros(3)
+    probe = palm_offset if spec.contact_at == "palm" else np.zeros(3)
     gap = (HAND_HALF_THICKNESS + spec.contact_gap) * h
     lo, hi = 0.0, 0.4 * h
     f = lambda t: float(torso.sdf((target + probe + direction * t)[None])[0]) - gap  # noqa: E731

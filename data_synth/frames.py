@@ -56,12 +56,16 @@ class OutputFrame:
             raise InputError(f"up should be 'z' or 'y', is {self.up!r}")
 
     @property
+    def yaw(self) -> np.ndarray:
+        """(3, 3) turn about +z that makes the canonical +y face ``facing_deg``."""
+        angle = np.radians(self.facing_deg - 90.0)  # canonical faces +y (90 degrees)
+        c, s = np.cos(angle), np.sin(angle)
+        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+
+    @property
     def rotation(self) -> np.ndarray:
         """(3, 3) rotation from canonical to output axes."""
-        yaw = np.radians(self.facing_deg - 90.0)  # canonical faces +y (90 degrees)
-        c, s = np.cos(yaw), np.sin(yaw)
-        r_yaw = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
-        return UP_ROTATION[self.up] @ r_yaw
+        return UP_ROTATION[self.up] @ self.yaw
 
     @property
     def scale(self) -> float:
@@ -71,13 +75,8 @@ class OutputFrame:
         """Canonical points (n, 3), metres, to output coordinates (n, 3)."""
         p = np.asarray(p, dtype=np.float64)
         shift = np.array([self.shift[0], self.shift[1], 0.0])
-        z_up = (p - self.origin) @ self.rotation_zup().T + shift
+        z_up = (p - self.origin) @ self.yaw.T + shift
         return (z_up @ UP_ROTATION[self.up].T) * self.scale
-
-    def rotation_zup(self) -> np.ndarray:
-        yaw = np.radians(self.facing_deg - 90.0)
-        c, s = np.cos(yaw), np.sin(yaw)
-        return np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
 
     def vector(self, v: np.ndarray) -> np.ndarray:
         """Canonical direction (3,) to output axes (unit length kept)."""

@@ -37,18 +37,16 @@ def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[
     return np.linalg.norm(points - (a + t[:, None] * ab), axis=1), t
 
 
-def _split_limb(points, root, joint, end_points, normal):
-    """True where a limb point belongs to the distal part (past the elbow/knee)."""
+def _split_limb(points, root, joint, middle, end, normal):
+    """True where a limb point belongs to the distal part (past the elbow/knee).
+
+    The proximal bone runs root-joint, the distal one joint-middle-end (forearm
+    and hand, shank and foot); the nearer bone wins, and where both are nearest
+    at the joint itself the plane through the joint with ``normal`` decides.
+    """
     d_prox, t_prox = segment_distance(points, root, joint)
-    d_dist = np.full(len(points), np.inf)
-    t_dist = np.ones(len(points))
-    a = joint
-    for b in end_points:
-        d, t = segment_distance(points, a, b)
-        if a is joint:
-            t_dist = t
-        d_dist = np.minimum(d_dist, d)
-        a = b
+    d_dist, t_dist = segment_distance(points, joint, middle)
+    d_dist = np.minimum(d_dist, segment_distance(points, middle, end)[0])
     distal = d_dist < d_prox
     tie = (t_prox >= 1.0) & (t_dist <= 0.0)  # both nearest at the joint itself
     distal[tie] = ((points[tie] - joint) @ normal) > 0.0
@@ -105,13 +103,13 @@ def label_points(body: Body, points: np.ndarray) -> np.ndarray:
         sh, el, wr = (j[f"{k}_{side}"] for k in ("shoulder", "elbow", "wrist"))
         tip = wr + dirs[f"hand_{side}"] * HAND_REACH * h
         normal = unit(unit(el - sh) + unit(wr - el))
-        distal = _split_limb(points[sel], sh, el, [wr, tip], normal)
+        distal = _split_limb(points[sel], sh, el, wr, tip, normal)
         labels[sel] = np.where(distal, PART_IDS[f"{side}_lower_arm"], PART_IDS[f"{side}_upper_arm"])
     for side, col in (("left", 4), ("right", 5)):
         sel = np.flatnonzero(region == col)
         hip, kn, an = (j[f"{k}_{side}"] for k in ("hip", "knee", "ankle"))
         toe = an + dirs[f"foot_{side}"] * 0.12 * h
         normal = unit(unit(kn - hip) + unit(an - kn))
-        distal = _split_limb(points[sel], hip, kn, [an, toe], normal)
+        distal = _split_limb(points[sel], hip, kn, an, toe, normal)
         labels[sel] = np.where(distal, PART_IDS[f"{side}_lower_leg"], PART_IDS[f"{side}_thigh"])
     return labels

@@ -50,8 +50,9 @@ class ArmSpec:
     upper arm and forearm in the thorax frame) or by inverse kinematics
     (``target``: the wrist, fractions of stature from the waist joint,
     side-local; ``pole``: where the elbow points). ``contact`` moves the IK
-    target along ``contact_dir`` until the palm rests on the torso
-    (``"torso"``) or on the midline, against the other hand (``"midline"``).
+    target along ``contact_dir`` until the palm (or, with ``contact_at="wrist"``,
+    the wrist) rests on the torso (``"torso"``), or the palm reaches the midline,
+    against the other hand (``"midline"``).
     """
 
     upper: tuple = (0.0, 0.0, -1.0)
@@ -63,6 +64,7 @@ class ArmSpec:
     contact: str | None = None
     contact_dir: tuple = (1.0, 0.0, 0.0)
     contact_gap: float = 0.0  # extra offset from the contact surface, fraction of stature
+    contact_at: str = "palm"  # what rests on the torso: "palm" or "wrist"
 
 
 @dataclass(frozen=True)
@@ -173,6 +175,7 @@ def _base_specs() -> dict[str, PoseSpec]:
                     contact="torso",
                     contact_dir=(0.0, 1.0, 0.0),
                     contact_gap=0.04,
+                    contact_at="wrist",
                 ),
                 "right": ArmSpec(
                     target=(-0.075, 0.0, 0.055),
@@ -182,6 +185,7 @@ def _base_specs() -> dict[str, PoseSpec]:
                     contact="torso",
                     contact_dir=(0.0, 1.0, 0.0),
                     contact_gap=0.014,
+                    contact_at="wrist",
                 ),
             },
             legs=stand,

@@ -44,7 +44,8 @@ class ScannerSettings:
     outliers : bool
         Add sparse stray points away from the body.
     resolution : int
-        Pixels across each camera's square image before thinning.
+        Typical pixels across each camera's square image; each camera adapts it
+        (0.5x to 2.5x) to how much of its view the body fills.
     """
 
     n_cameras: int = 6
@@ -154,12 +155,19 @@ def scan_mesh(
     weights = rng_cam.uniform(0.5, 1.5, len(eyes))
     sigma = settings.noise * stature
     hits_per_camera = []
+    # enough pixels that every camera could deliver its share of the body points
+    needed = 1.6 * settings.n_points / len(eyes)
     for i, (eye, target) in enumerate(zip(eyes, targets)):
-        res = int(settings.resolution * rng_cam.uniform(0.8, 1.2))
         up = [0.0, 1.0, 0.0] if i == len(eyes) - 1 else [0.0, 0.0, 1.0]
+        fov = _fov(eye, target, lo, hi)
+        probe = scene.create_rays_pinhole(fov_deg=fov, center=target.tolist(), eye=eye.tolist(),
+                                          up=up, width_px=64, height_px=64)
+        probe_hits = scene.cast_rays(probe)["geometry_ids"].numpy() == 0
+        cover = max(float(probe_hits.mean()), 0.01)
+        res = int(np.clip(np.sqrt(needed / (0.8 * cover)), 0.5 * settings.resolution,
+                          2.5 * settings.resolution) * rng_cam.uniform(0.9, 1.1))
         rays = scene.create_rays_pinhole(
-            fov_deg=_fov(eye, target, lo, hi), center=target.tolist(), eye=eye.tolist(),
-            up=up, width_px=res, height_px=res,
+            fov_deg=fov, center=target.tolist(), eye=eye.tolist(), up=up, width_px=res, height_px=res,
         )
         hits = scene.cast_rays(rays)
         # random numbers per pixel, drawn whether or not the pixel hits: the body's points
