@@ -46,6 +46,9 @@ class SynthCase:
     mesh_faces : (f, 3) int64
     mesh_labels : (v,) int64
         The body's surface mesh and its true parts.
+    extras : dict
+        For inspection: the canonical-frame ``body`` (skeleton, segments), the
+        output ``frame`` and the jittered pose ``spec``.
     """
 
     points: np.ndarray
@@ -56,10 +59,6 @@ class SynthCase:
     mesh_faces: np.ndarray
     mesh_labels: np.ndarray
     extras: dict = field(default_factory=dict, repr=False)
-
-    @property
-    def name(self) -> str:
-        return f"{self.meta['pose']}_s{self.meta['seed']}"
 
 
 def _round(v: np.ndarray) -> list:

@@ -30,10 +30,11 @@ def test_one_case_with_mesh_and_preview(tmp_path, capsys):
     assert "hands_joined" in capsys.readouterr().err
 
 
-def test_shape_options_are_applied(tmp_path):
+def test_shape_options_are_applied(tmp_path, capsys):
     out = tmp_path / "tall.ply"
     assert main(["synth", "--pose", "t_pose", "-o", str(out), "--stature", "1.95", "--sex", "female",
-                 "--girth", "1.3", "--points", "5000", "--cameras", "4"]) == 0
+                 "--girth", "1.3", "--points", "5000", "--cameras", "4", "-q"]) == 0
+    assert capsys.readouterr().err == ""
     meta = json.loads((tmp_path / "tall.landmarks.json").read_text())["meta"]
     assert meta["stature_m"] == 1.95 and meta["shape"]["sex"] == "female"
     assert meta["shape"]["girth"] == 1.3 and meta["n_cameras"] == 4

@@ -87,6 +87,8 @@ def _run_one(args: argparse.Namespace) -> int:
         from data_synth.preview import draw_preview
 
         draw_preview(case, args.preview)
+    if args.quiet:
+        return 0
     sys.stderr.write(
         f"pcseg synth: {entry['name']}: {args.pose}, {len(case.points)} points, "
         f"stature {case.meta['stature_m']:.2f} m -> {', '.join(entry[k] for k in ('input', 'truth', 'landmarks'))}"
@@ -110,8 +112,9 @@ def _run_dataset(args: argparse.Namespace) -> int:
         preview_dir.mkdir(parents=True, exist_ok=True)
 
     def progress(i: int, n: int, name: str) -> None:
-        sys.stderr.write(f"\rpcseg synth: {i}/{n} {name}")
-        sys.stderr.flush()
+        if not args.quiet:
+            sys.stderr.write(f"\rpcseg synth: {i}/{n} {name}")
+            sys.stderr.flush()
 
     def each(case, entry) -> None:
         if preview_dir is not None:
@@ -121,7 +124,8 @@ def _run_dataset(args: argparse.Namespace) -> int:
 
     index = generate_dataset(out, n=args.n, seed=args.seed, progress=progress, mesh=args.mesh,
                              on_case=each)
-    sys.stderr.write(f"\npcseg synth: wrote {args.n} cases, index {index}\n")
+    if not args.quiet:
+        sys.stderr.write(f"\npcseg synth: wrote {args.n} cases, index {index}\n")
     return 0
 
 
