@@ -37,6 +37,7 @@ from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreadin
 __all__ = [
     "LimbProfile",
     "choose_extremities",
+    "choose_body_tips",
     "refine_tips",
     "tip_thickness",
     "identify_extremities",
@@ -461,3 +462,84 @@ def waist_centre(points: np.ndarray, torso: np.ndarray, perineum: np.ndarray, ne
     r = np.asarray(radii)
     confidence = float(np.clip((np.nanmax(r) / best_r - 1.0) / 0.2, 0.0, 1.0))
     return best, best_ring, confidence
+
+
+def choose_body_tips(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    candidates: np.ndarray,
+    persistence: np.ndarray,
+    up: np.ndarray,
+    min_separation: float = 0.35,
+) -> tuple[dict[str, object], np.ndarray, np.ndarray, float]:
+    """Pick and name the five tips (head, hands, feet) among HKS candidates.
+
+    HKS finds the hands even where they touch the body (the paper's point),
+    but geodesic distances across a contact lie, so the choice leans on
+    what contacts do not change:
+
+    - the feet are the two lowest candidates (mutually apart);
+    - the head is the highest candidate found at half the diffusion times or
+      more, unless a much thinner one rises above it (a raised hand);
+    - the hands are the two candidates farthest from the head (mutually
+      apart), those found at three or more times first: a hand lies beyond
+      its own elbow from the head, whatever it rests on.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    graph : (w, w) sparse matrix
+    candidates : (c,) int
+        HKS candidates (working-point indices).
+    persistence : (c,) float
+        Share of the diffusion times at which each candidate was found.
+    up : (3,) float
+    min_separation : float
+        Metres (geodesic) between two tips.
+
+    Returns
+    -------
+    roles : dict
+        ``{"head": i, "hands": (i, j), "feet": (k, l)}``, indices into ``tips``.
+    tips : (5,) int
+        Working-point indices (head, two hands, two feet).
+    distances : (5, w) float
+        Geodesic distances from each tip.
+    confidence : float
+    """
+    cand = np.asarray(candidates, dtype=np.int64)
+    d = csgraph.dijkstra(graph, directed=False, indices=cand)
+    pair = d[:, cand]
+    height = points[cand] @ up
+    apart = lambda i, chosen: all(pair[i, j] >= min_separation for j in chosen)  # noqa: E731
+    feet: list[int] = []
+    for i in np.argsort(height):
+        if apart(i, feet):
+            feet.append(int(i))
+        if len(feet) == 2:
+            break
+    rest = [i for i in range(len(cand)) if i not in feet and apart(i, feet)]
+    strong = [i for i in rest if persistence[i] >= 0.5] or rest
+    if len(feet) < 2 or len(strong) == 0:
+        raise ValueError("fewer than five separate tips among the candidates")
+    thick = tip_thickness(points, d[strong])
+    highest = int(np.argmax(height[strong]))
+    thickest = int(np.argmax(thick))
+    head = strong[thickest] if thick[highest] < 0.6 * thick[thickest] else strong[highest]
+    from_head = np.where(np.isfinite(pair[head]), pair[head], -1.0)
+    hands: list[int] = []
+    for threshold in (3.0 / 8.0, 0.0):
+        pool = [i for i in rest if i != head and persistence[i] >= threshold and i not in hands]
+        for i in sorted(pool, key=lambda i: -from_head[i]):
+            if len(hands) < 2 and apart(i, hands + [head]):
+                hands.append(i)
+    if len(hands) < 2:
+        raise ValueError("fewer than five separate tips among the candidates")
+    chosen = [head, *hands, *feet]
+    others = [thick[k] for k in range(len(strong)) if strong[k] != head]
+    head_thick = thick[strong.index(head)]
+    margin = (head_thick - max(others)) / head_thick if others and head_thick > 0 else 1.0
+    gap = (np.sort(height[[head, *hands]])[0] - max(height[feet])) / max(np.ptp(height), 1e-9)
+    confidence = float(np.clip(min(margin / 0.3, gap / 0.2), 0.0, 1.0))
+    roles = {"head": 0, "hands": (1, 2), "feet": (3, 4)}
+    return roles, cand[chosen], d[chosen], confidence

@@ -19,9 +19,8 @@ from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
 from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
-    choose_extremities,
+    choose_body_tips,
     facing_direction,
-    identify_extremities,
     limb_profile,
     neck_centre,
     perineum_node,
@@ -107,7 +106,9 @@ class Segmenter:
                 raise InputError(f"unknown landmark keys: {', '.join(sorted(unknown))}")
             override = {key: prepared.to_canonical(np.asarray(xyz, float)[None])[0]
                         for key, xyz in self.landmarks.items()}
-        result = _locate_and_peel(work, graph, alive, feats.candidates, override, diagnostics)
+        persistence = [len(t) / len(feats.times) for t in feats.candidate_times]
+        result = _locate_and_peel(work, graph, alive, feats.candidates, persistence, override,
+                                  diagnostics)
         labels_w, canonical, confidence = result
         labels = np.full(prepared.n_input, BACKGROUND, dtype=np.int64)
         body = prepared.body_mask
@@ -133,23 +134,27 @@ def segment(points: np.ndarray, faces: np.ndarray | None = None, **params) -> Se
 # --------------------------------------------------------------------------- the method
 
 
-def _locate_and_peel(work, graph, alive, candidates, override, diagnostics):
+def _locate_and_peel(work, graph, alive, candidates, persistence, override, diagnostics):
     """Landmarks and labels on the working points; returns (labels (w,), landmarks, confidence)."""
     tree = cKDTree(work)
     nearest = lambda xyz: int(tree.query(xyz)[1])  # noqa: E731
     confidence: dict[str, float] = {}
     pool = np.asarray(candidates, dtype=np.int64)
-    pool = pool[alive[pool]]
-    tips, tip_d, _ = choose_extremities(graph, pool)
-    if len(tips) < 5:  # HKS missed an extremity: add geodesic far points to the pool
+    keep = alive[pool]
+    pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
+    try:
+        roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
+    except ValueError:  # HKS missed a tip: add geodesic far points to the pool
         extra = _geodesic_far_points(graph, alive, 8)
         diagnostics["extremity_fallback"] = True
-        log.warning("HKS candidates hold fewer than 5 extremities; adding geodesic far points")
-        tips, tip_d, _ = choose_extremities(graph, np.concatenate([pool, extra]))
-    if len(tips) < 5:
-        raise InputError("could not find five extremities (head, hands, feet) on this body")
+        log.warning("HKS candidates hold fewer than 5 separate tips; adding geodesic far points")
+        try:
+            roles, tips, tip_d, role_conf = choose_body_tips(
+                work, graph, np.concatenate([pool, extra]),
+                np.concatenate([persistence, np.ones(len(extra))]), UP)
+        except ValueError:
+            raise InputError("could not find five extremities (head, hands, feet) on this body") from None
     tips, tip_d = refine_tips(graph, tips, tip_d)
-    roles, role_conf = identify_extremities(work, tips, tip_d, UP)
     head_top = int(tips[roles["head"]])
     # user tips replace the automatic tip nearest to them
     limbs: dict[str, list[int]] = {"arm": [int(tips[i]) for i in roles["hands"]],
