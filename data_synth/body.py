@@ -162,32 +162,58 @@ def _torso(sk: Skeleton, shape: BodyShape) -> Segment:
     seg = Segment("torso")
     at_p = lambda v: pel + r_p @ (np.asarray(v) * h)  # noqa: E731
     at_t = lambda v: waist + r_t @ (np.asarray(v) * h)  # noqa: E731
-    gw = g ** 0.8
-    seg.add(Ellipsoid(at_p([0, -0.006, 0.015]), r_p, np.array([0.093 * hf * gw, 0.056 * g, 0.07]) * h), 0)
+    gw = g**0.8
+    seg.add(
+        Ellipsoid(at_p([0, -0.006, 0.015]), r_p, np.array([0.093 * hf * gw, 0.056 * g, 0.07]) * h),
+        0,
+    )
     for s in (-1.0, 1.0):  # buttocks
         seg.add(
-            Ellipsoid(at_p([s * 0.042 * hf * gw, -0.03 * g, -0.008]), r_p,
-                      np.array([0.046 * hf * gw, 0.044 * g, 0.056]) * h),
+            Ellipsoid(
+                at_p([s * 0.042 * hf * gw, -0.03 * g, -0.008]),
+                r_p,
+                np.array([0.046 * hf * gw, 0.044 * g, 0.056]) * h,
+            ),
             0.03 * h,
         )
     waist_w = (0.066 if female else 0.072) * gw
     seg.add(Ellipsoid(waist, r_t, np.array([waist_w, 0.05 * g, 0.075]) * h), 0.05 * h)
     if g > 1.0:  # belly
-        seg.add(Ellipsoid(at_t([0, 0.012 + 0.02 * (g - 1.0), -0.01]), r_t,
-                          np.array([0.058 * g, 0.045 * g, 0.065]) * h), 0.04 * h)
-    chest_w = 0.086 * sf * g ** 0.6
-    seg.add(Ellipsoid(at_t([0, -0.004, 0.115]), r_t, np.array([chest_w, 0.058 * g ** 0.9, 0.095]) * h),
-            0.05 * h)
+        seg.add(
+            Ellipsoid(
+                at_t([0, 0.012 + 0.02 * (g - 1.0), -0.01]),
+                r_t,
+                np.array([0.058 * g, 0.045 * g, 0.065]) * h,
+            ),
+            0.04 * h,
+        )
+    chest_w = 0.086 * sf * g**0.6
+    seg.add(
+        Ellipsoid(at_t([0, -0.004, 0.115]), r_t, np.array([chest_w, 0.058 * g**0.9, 0.095]) * h),
+        0.05 * h,
+    )
     sh_l, sh_r = sk.joints["shoulder_left"], sk.joints["shoulder_right"]
     up = sk.dirs["thorax_up"]
     inset = 0.012 * h
-    seg.add(RoundCone(sh_l + (sh_r - sh_l) * inset / np.linalg.norm(sh_r - sh_l) - up * 0.012 * h,
-                      sh_r - (sh_r - sh_l) * inset / np.linalg.norm(sh_r - sh_l) - up * 0.012 * h,
-                      0.034 * h * g ** 0.5, 0.034 * h * g ** 0.5), 0.04 * h)
+    seg.add(
+        RoundCone(
+            sh_l + (sh_r - sh_l) * inset / np.linalg.norm(sh_r - sh_l) - up * 0.012 * h,
+            sh_r - (sh_r - sh_l) * inset / np.linalg.norm(sh_r - sh_l) - up * 0.012 * h,
+            0.034 * h * g**0.5,
+            0.034 * h * g**0.5,
+        ),
+        0.04 * h,
+    )
     if female:
         for s in (-1.0, 1.0):
-            seg.add(Ellipsoid(at_t([s * 0.043 * sf, 0.046 * g ** 0.9, 0.1]), r_t,
-                              np.array([0.036, 0.03, 0.033]) * h * g ** 0.5), 0.02 * h)
+            seg.add(
+                Ellipsoid(
+                    at_t([s * 0.043 * sf, 0.046 * g**0.9, 0.1]),
+                    r_t,
+                    np.array([0.036, 0.03, 0.033]) * h * g**0.5,
+                ),
+                0.02 * h,
+            )
     return seg
 
 
@@ -197,15 +223,24 @@ def _head(sk: Skeleton, shape: BodyShape) -> Segment:
     head, neck = sk.joints["head"], sk.joints["neck_base"]
     seg = Segment("head")
     at = lambda v: head + r_h @ (np.asarray(v) * h)  # noqa: E731
-    neck_r = 0.033 * h * shape.girth ** 0.5
-    seg.add(RoundCone(neck - sk.dirs["neck_up"] * 0.01 * h, at([0, -0.012, -0.03]), neck_r, neck_r * 0.95), 0)
+    neck_r = 0.033 * h * shape.girth**0.5
+    seg.add(
+        RoundCone(
+            neck - sk.dirs["neck_up"] * 0.01 * h, at([0, -0.012, -0.03]), neck_r, neck_r * 0.95
+        ),
+        0,
+    )
     seg.add(Ellipsoid(at([0, 0, 0]), r_h, np.array([0.044, 0.054, 0.064]) * h), 0.02 * h)
     seg.add(Ellipsoid(at([0, 0.022, -0.036]), r_h, np.array([0.034, 0.038, 0.03]) * h), 0.015 * h)
     nose = _frame(r_h[:, 2], r_h[:, 1])
-    seg.add(Ellipsoid(at([0, 0.053, -0.008]), nose, np.array([0.017, 0.0115, 0.011]) * h), 0.004 * h)
+    seg.add(
+        Ellipsoid(at([0, 0.053, -0.008]), nose, np.array([0.017, 0.0115, 0.011]) * h), 0.004 * h
+    )
     for s in (-1.0, 1.0):  # ears
-        seg.add(Ellipsoid(at([s * 0.044, -0.004, -0.004]), r_h, np.array([0.006, 0.012, 0.02]) * h),
-                0.004 * h)
+        seg.add(
+            Ellipsoid(at([s * 0.044, -0.004, -0.004]), r_h, np.array([0.006, 0.012, 0.02]) * h),
+            0.004 * h,
+        )
     return seg
 
 
@@ -216,22 +251,41 @@ def _leg(sk: Skeleton, shape: BodyShape, side: str) -> tuple[Segment, Segment]:
     foot = sk.dirs[f"foot_{side}"]
     thigh = Segment(f"{side}_thigh")
     top = hip + unit(knee - hip) * 0.02 * h  # the thigh's top sphere stays inside the hip
-    thigh.add(RoundCone(top, knee, 0.05 * h * g ** 0.9, 0.033 * h * g ** 0.6), 0)
+    thigh.add(RoundCone(top, knee, 0.05 * h * g**0.9, 0.033 * h * g**0.6), 0)
     lower = Segment(f"{side}_lower_leg")
     shank = unit(ankle - knee)
-    lower.add(RoundCone(knee, ankle, 0.032 * h * g ** 0.6, 0.02 * h * g ** 0.4), 0)
+    lower.add(RoundCone(knee, ankle, 0.032 * h * g**0.6, 0.02 * h * g**0.4), 0)
     # calf muscle: behind the upper shank
     back = unit(np.cross(np.cross(shank, -foot), shank))
     calf = _frame(shank, back)
-    lower.add(Ellipsoid(knee + shank * 0.085 * h - back * 0.006 * h, calf,
-                        np.array([0.075, 0.03 * g ** 0.7, 0.028 * g ** 0.7]) * h), 0.02 * h)
+    lower.add(
+        Ellipsoid(
+            knee + shank * 0.085 * h - back * 0.006 * h,
+            calf,
+            np.array([0.075, 0.03 * g**0.7, 0.028 * g**0.7]) * h,
+        ),
+        0.02 * h,
+    )
     f_up = unit(np.array([0.0, 0.0, 1.0]) - foot[2] * foot)
     fl = PROPORTIONS["foot_length"]
-    lower.add(RoundCone(ankle - foot * 0.017 * h - f_up * 0.02 * h, ankle + foot * 0.02 * h - f_up * 0.02 * h,
-                        0.018 * h, 0.019 * h), 0.012 * h)
+    lower.add(
+        RoundCone(
+            ankle - foot * 0.017 * h - f_up * 0.02 * h,
+            ankle + foot * 0.02 * h - f_up * 0.02 * h,
+            0.018 * h,
+            0.019 * h,
+        ),
+        0.012 * h,
+    )
     fore = _frame(foot, np.cross(f_up, foot))
-    lower.add(Ellipsoid(ankle + foot * (fl * 0.42) * h - f_up * 0.025 * h, fore,
-                        np.array([fl * 0.36, 0.027 * g ** 0.3, 0.014]) * h), 0.02 * h)
+    lower.add(
+        Ellipsoid(
+            ankle + foot * (fl * 0.42) * h - f_up * 0.025 * h,
+            fore,
+            np.array([fl * 0.36, 0.027 * g**0.3, 0.014]) * h,
+        ),
+        0.02 * h,
+    )
     return thigh, lower
 
 
@@ -240,16 +294,35 @@ def _hand(seg: Segment, sk: Skeleton, side: str) -> None:
     wrist = sk.joints[f"wrist_{side}"]
     d, n, t = (sk.dirs[f"{k}_{side}"] for k in ("hand", "palm", "thumb"))
     rot = np.column_stack([d, t, n])
-    seg.add(Ellipsoid(wrist + d * 0.03 * h - t * 0.004 * h, rot, np.array([0.035, 0.024, HAND_HALF_THICKNESS]) * h),
-            0.01 * h)
+    seg.add(
+        Ellipsoid(
+            wrist + d * 0.03 * h - t * 0.004 * h,
+            rot,
+            np.array([0.035, 0.024, HAND_HALF_THICKNESS]) * h,
+        ),
+        0.01 * h,
+    )
     # index, middle (on the hand's axis, the longest), ring, little finger
-    for offset, length in zip((0.0115, 0.0, -0.011, -0.021), (0.043, FINGER_LENGTH, 0.045, 0.036)):
+    for offset, length in zip(
+        (0.0115, 0.0, -0.011, -0.021), (0.043, FINGER_LENGTH, 0.045, 0.036), strict=True
+    ):
         base = wrist + d * 0.058 * h + t * offset * h
-        seg.add(RoundCone(base, base + unit(d + t * offset * 0.6) * (length - 0.0042) * h,
-                          0.0052 * h, 0.0042 * h), 0.004 * h)
+        seg.add(
+            RoundCone(
+                base,
+                base + unit(d + t * offset * 0.6) * (length - 0.0042) * h,
+                0.0052 * h,
+                0.0042 * h,
+            ),
+            0.004 * h,
+        )
     base = wrist + d * 0.012 * h + t * 0.018 * h
-    seg.add(RoundCone(base, base + unit(d * 0.8 + t * 0.55 + n * 0.15) * 0.042 * h, 0.0065 * h, 0.005 * h),
-            0.008 * h)
+    seg.add(
+        RoundCone(
+            base, base + unit(d * 0.8 + t * 0.55 + n * 0.15) * 0.042 * h, 0.0065 * h, 0.005 * h
+        ),
+        0.008 * h,
+    )
 
 
 #: half thickness of the palm and the middle finger's length, fractions of stature.
@@ -264,11 +337,17 @@ def _arm(sk: Skeleton, shape: BodyShape, side: str) -> tuple[Segment, Segment]:
     g = shape.girth
     sh, el, wr = (sk.joints[f"{j}_{side}"] for j in ("shoulder", "elbow", "wrist"))
     upper = Segment(f"{side}_upper_arm")
-    upper.add(RoundCone(sh, el, 0.028 * h * g ** 0.8, 0.02 * h * g ** 0.6), 0)
-    upper.add(Ellipsoid(sh + unit(el - sh) * 0.02 * h, _frame(unit(el - sh), sk.dirs["forward"]),
-                        np.array([0.05, 0.031 * g ** 0.7, 0.031 * g ** 0.7]) * h), 0.015 * h)
+    upper.add(RoundCone(sh, el, 0.028 * h * g**0.8, 0.02 * h * g**0.6), 0)
+    upper.add(
+        Ellipsoid(
+            sh + unit(el - sh) * 0.02 * h,
+            _frame(unit(el - sh), sk.dirs["forward"]),
+            np.array([0.05, 0.031 * g**0.7, 0.031 * g**0.7]) * h,
+        ),
+        0.015 * h,
+    )
     lower = Segment(f"{side}_lower_arm")
-    lower.add(RoundCone(el, wr, 0.021 * h * g ** 0.6, 0.0135 * h * g ** 0.4), 0)
+    lower.add(RoundCone(el, wr, 0.021 * h * g**0.6, 0.0135 * h * g**0.4), 0)
     _hand(lower, sk, side)
     return upper, lower
 

@@ -195,7 +195,7 @@ def case_paths(path: str | Path) -> dict[str, Path]:
 
 
 def write_case(case: SynthCase, path: str | Path, mesh: bool = False) -> dict:
-    """Write a case: ``NAME.ply``, ``NAME.truth.ply``, ``NAME.landmarks.json`` [, ``NAME.mesh.ply``].
+    """Write a case: ``NAME.ply``, ``.truth.ply``, ``.landmarks.json`` [, ``.mesh.ply``].
 
     The input PLY holds only the geometry, as a scanner would write it;
     units, axes and labels are recorded only in the ground truth.
@@ -216,9 +216,16 @@ def write_case(case: SynthCase, path: str | Path, mesh: bool = False) -> dict:
     paths = case_paths(path)
     name = paths["input"].name[: -len(".ply")]
     io.write_scan(paths["input"], io.Scan(points=case.points))
-    io.write_labelled(paths["truth"], io.Scan(points=case.points), case.labels, label_kind="parts",
-                      comments=[f"data_synth pose {case.meta['pose']} seed {case.meta['seed']}",
-                                f"data_synth units {case.meta['units']} up {case.meta['up']}"])
+    io.write_labelled(
+        paths["truth"],
+        io.Scan(points=case.points),
+        case.labels,
+        label_kind="parts",
+        comments=[
+            f"data_synth pose {case.meta['pose']} seed {case.meta['seed']}",
+            f"data_synth units {case.meta['units']} up {case.meta['up']}",
+        ],
+    )
     io.write_landmarks(paths["landmarks"], case.landmarks, extra={"meta": case.meta})
     entry = {
         "name": name,
@@ -227,8 +234,12 @@ def write_case(case: SynthCase, path: str | Path, mesh: bool = False) -> dict:
         "landmarks": paths["landmarks"].name,
     }
     if mesh:
-        io.write_labelled(paths["mesh"], io.Scan(points=case.mesh_vertices, faces=case.mesh_faces),
-                          case.mesh_labels, label_kind="parts")
+        io.write_labelled(
+            paths["mesh"],
+            io.Scan(points=case.mesh_vertices, faces=case.mesh_faces),
+            case.mesh_labels,
+            label_kind="parts",
+        )
         entry["mesh"] = paths["mesh"].name
     entry.update(
         pose=case.meta["pose"],

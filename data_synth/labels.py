@@ -23,7 +23,9 @@ __all__ = ["label_points", "segment_distance"]
 _COL = {name: i for i, (name, _) in enumerate(SEGMENTS)}
 
 
-def segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+def segment_distance(
+    points: np.ndarray, a: np.ndarray, b: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
     """Distance of ``points`` (n, 3) to the segment ``a``-``b``; also the clamped parameter.
 
     Returns
@@ -89,7 +91,7 @@ def label_points(body: Body, points: np.ndarray) -> np.ndarray:
     neck_axis = dirs["neck_up"]
     above = (points - j["neck_base"]) @ neck_axis > 0.0
     radial = np.linalg.norm(np.cross(points - j["neck_base"], neck_axis), axis=1)
-    neck_r = 0.033 * h * body.shape.girth ** 0.5
+    neck_r = 0.033 * h * body.shape.girth**0.5
     head = above & ((region == 1) | ((region == 0) & (radial < 1.3 * neck_r)))
     torso = ((region == 0) | (region == 1)) & ~head
     waist_normal = unit(dirs["pelvis_up"] + dirs["thorax_up"])

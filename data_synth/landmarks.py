@@ -80,20 +80,23 @@ def compute_landmarks(
     }
     for side, (k_hand, k_elbow, k_arm, k_foot, k_knee) in keys.items():
         tip = j[f"wrist_{side}"] + d[f"hand_{side}"] * HAND_REACH * h
-        out[k_hand] = _extremity(vertices, labels, PART_IDS[f"{side}_lower_arm"], tip,
-                                 d[f"hand_{side}"], 0.05 * h, tip)
+        out[k_hand] = _extremity(
+            vertices, labels, PART_IDS[f"{side}_lower_arm"], tip, d[f"hand_{side}"], 0.05 * h, tip
+        )
         out[k_elbow] = j[f"elbow_{side}"].copy()
         shoulder = j[f"shoulder_{side}"]
-        mids = boundary_midpoints(vertices, faces, labels, PART_IDS[f"{side}_upper_arm"],
-                                  PART_IDS["upper_torso"])
+        mids = boundary_midpoints(
+            vertices, faces, labels, PART_IDS[f"{side}_upper_arm"], PART_IDS["upper_torso"]
+        )
         mids = mids[np.linalg.norm(mids - shoulder, axis=1) < 0.6 * PROPORTIONS["upper_arm"] * h]
         if len(mids):
             out[k_arm] = mids[np.argmin(mids[:, 2])]
         else:  # no boundary found: the surface below the shoulder
             out[k_arm] = _nearest(vertices, shoulder - d["thorax_up"] * 0.05 * h)
         toe = j[f"ankle_{side}"] + d[f"foot_{side}"] * 0.12 * h
-        out[k_foot] = _extremity(vertices, labels, PART_IDS[f"{side}_lower_leg"], toe,
-                                 d[f"foot_{side}"], 0.06 * h, toe)
+        out[k_foot] = _extremity(
+            vertices, labels, PART_IDS[f"{side}_lower_leg"], toe, d[f"foot_{side}"], 0.06 * h, toe
+        )
         out[k_knee] = j[f"knee_{side}"].copy()
     thighs = unit(unit(j["knee_left"] - j["hip_left"]) + unit(j["knee_right"] - j["hip_right"]))
     down = unit(thighs - d["pelvis_up"])

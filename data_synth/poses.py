@@ -112,7 +112,9 @@ def _base_specs() -> dict[str, PoseSpec]:
         ),
         "a_pose": PoseSpec(
             "a_pose",
-            arms=_both(ArmSpec(upper=(0.78, 0.0, -0.62), fore=(0.74, 0.05, -0.67), palm=(0, 0, -1))),
+            arms=_both(
+                ArmSpec(upper=(0.78, 0.0, -0.62), fore=(0.74, 0.05, -0.67), palm=(0, 0, -1))
+            ),
             legs=_both(LegSpec(abduct=7.0)),
         ),
         "arms_down": PoseSpec("arms_down", arms=_both(_DOWN_ARM), legs=stand),
@@ -194,7 +196,9 @@ def _base_specs() -> dict[str, PoseSpec]:
             "sitting",
             pelvis_lean=-6.0,
             thorax_lean=8.0,
-            arms=_both(ArmSpec(upper=(0.15, 0.35, -0.92), fore=(0.06, 0.93, -0.36), palm=(0, 0, -1))),
+            arms=_both(
+                ArmSpec(upper=(0.15, 0.35, -0.92), fore=(0.06, 0.93, -0.36), palm=(0, 0, -1))
+            ),
             legs=_both(LegSpec(flex=90.0, abduct=7.0, knee=90.0, toe_out=10.0)),
         ),
         "squat": PoseSpec(

@@ -60,10 +60,12 @@ def draw_preview(case, path: str | Path, max_points: int = 40_000) -> Path:
     marks = np.array([case.landmarks[f"fp{i}"] for i in range(1, 14)])
     mark_views = view_coordinates(marks, meta["up_vector"], meta["forward_vector"])
     fig, axes = plt.subplots(1, 2, figsize=(10, 7), dpi=90)
-    for ax, key in zip(axes, ("front", "side")):
+    for ax, key in zip(axes, ("front", "side"), strict=True):
         xy, depth = views[key]
         order = np.argsort(depth)
-        ax.scatter(xy[order, 0], xy[order, 1], s=0.6, c=PALETTE[labels[order]] / 255.0, linewidths=0)
+        ax.scatter(
+            xy[order, 0], xy[order, 1], s=0.6, c=PALETTE[labels[order]] / 255.0, linewidths=0
+        )
         mxy, _ = mark_views[key]
         ax.scatter(mxy[:, 0], mxy[:, 1], s=18, c="k", marker="x")
         for i, (x, y) in enumerate(mxy, start=1):
@@ -72,12 +74,17 @@ def draw_preview(case, path: str | Path, max_points: int = 40_000) -> Path:
         ax.set_title(f"{key} view")
         ax.set_xticks([])
         ax.set_yticks([])
-    handles = [plt.Line2D([], [], marker="o", ls="", color=PALETTE[i] / 255.0, label=PART_NAMES[i])
-               for i in range(12)]
+    handles = [
+        plt.Line2D([], [], marker="o", ls="", color=PALETTE[i] / 255.0, label=PART_NAMES[i])
+        for i in range(12)
+    ]
     fig.legend(handles=handles, loc="lower center", ncol=6, fontsize=7, frameon=False)
-    fig.suptitle(f"{meta['pose']}  seed {meta['seed']}  {meta['shape']['sex']}  "
-                 f"{meta['stature_m']:.2f} m  girth {meta['shape']['girth']:.2f}  "
-                 f"{meta['n_points']} points", fontsize=9)
+    fig.suptitle(
+        f"{meta['pose']}  seed {meta['seed']}  {meta['shape']['sex']}  "
+        f"{meta['stature_m']:.2f} m  girth {meta['shape']['girth']:.2f}  "
+        f"{meta['n_points']} points",
+        fontsize=9,
+    )
     try:
         with atomic_path(path) as tmp:
             fig.savefig(tmp, format="png")

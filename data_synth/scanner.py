@@ -93,15 +93,22 @@ def _camera_positions(
         height = lo[2] + rng.uniform(0.25, 0.85) * (hi[2] - lo[2])
         eyes.append([centre[0] + dist * np.cos(az), centre[1] + dist * np.sin(az), height])
         targets.append([centre[0], centre[1], centre[2] + rng.normal(0, 0.03) * stature])
-    eyes.append([centre[0] + rng.normal(0, 0.1), centre[1] + rng.normal(0, 0.1),
-                 hi[2] + rng.uniform(0.9, 1.5) * stature / 1.75])
+    eyes.append(
+        [
+            centre[0] + rng.normal(0, 0.1),
+            centre[1] + rng.normal(0, 0.1),
+            hi[2] + rng.uniform(0.9, 1.5) * stature / 1.75,
+        ]
+    )
     targets.append([centre[0], centre[1], lo[2]])
     return np.asarray(eyes), np.asarray(targets)
 
 
 def _fov(eye: np.ndarray, target: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> float:
     """Field of view (degrees) that keeps the whole box in a square image."""
-    corners = np.array([[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])])
+    corners = np.array(
+        [[x, y, z] for x in (lo[0], hi[0]) for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+    )
     view = (target - eye) / np.linalg.norm(target - eye)
     rays = corners - eye
     cos = (rays @ view) / np.linalg.norm(rays, axis=1)
@@ -145,29 +152,48 @@ def scan_mesh(
     floor_half = rng_floor.uniform(0.35, 0.6) * stature
     if settings.floor:
         c = 0.5 * (lo + hi)
-        quad = np.array([[c[0] - floor_half, c[1] - floor_half, floor_z],
-                         [c[0] + floor_half, c[1] - floor_half, floor_z],
-                         [c[0] + floor_half, c[1] + floor_half, floor_z],
-                         [c[0] - floor_half, c[1] + floor_half, floor_z]], dtype=np.float32)
-        scene.add_triangles(o3d.core.Tensor(quad),
-                            o3d.core.Tensor(np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32)))
+        quad = np.array(
+            [
+                [c[0] - floor_half, c[1] - floor_half, floor_z],
+                [c[0] + floor_half, c[1] - floor_half, floor_z],
+                [c[0] + floor_half, c[1] + floor_half, floor_z],
+                [c[0] - floor_half, c[1] + floor_half, floor_z],
+            ],
+            dtype=np.float32,
+        )
+        scene.add_triangles(
+            o3d.core.Tensor(quad),
+            o3d.core.Tensor(np.array([[0, 1, 2], [0, 2, 3]], dtype=np.uint32)),
+        )
     eyes, targets = _camera_positions(rng_cam, lo, hi, settings.n_cameras, stature)
     weights = rng_cam.uniform(0.5, 1.5, len(eyes))
     sigma = settings.noise * stature
     hits_per_camera = []
     # enough pixels that every camera could deliver its share of the body points
     needed = 1.6 * settings.n_points / len(eyes)
-    for i, (eye, target) in enumerate(zip(eyes, targets)):
+    for i, (eye, target) in enumerate(zip(eyes, targets, strict=True)):
         up = [0.0, 1.0, 0.0] if i == len(eyes) - 1 else [0.0, 0.0, 1.0]
         fov = _fov(eye, target, lo, hi)
-        probe = scene.create_rays_pinhole(fov_deg=fov, center=target.tolist(), eye=eye.tolist(),
-                                          up=up, width_px=64, height_px=64)
+        probe = scene.create_rays_pinhole(
+            fov_deg=fov, center=target.tolist(), eye=eye.tolist(), up=up, width_px=64, height_px=64
+        )
         probe_hits = scene.cast_rays(probe)["geometry_ids"].numpy() == 0
         cover = max(float(probe_hits.mean()), 0.01)
-        res = int(np.clip(np.sqrt(needed / (0.8 * cover)), 0.5 * settings.resolution,
-                          2.5 * settings.resolution) * rng_cam.uniform(0.9, 1.1))
+        res = int(
+            np.clip(
+                np.sqrt(needed / (0.8 * cover)),
+                0.5 * settings.resolution,
+                2.5 * settings.resolution,
+            )
+            * rng_cam.uniform(0.9, 1.1)
+        )
         rays = scene.create_rays_pinhole(
-            fov_deg=fov, center=target.tolist(), eye=eye.tolist(), up=up, width_px=res, height_px=res,
+            fov_deg=fov,
+            center=target.tolist(),
+            eye=eye.tolist(),
+            up=up,
+            width_px=res,
+            height_px=res,
         )
         hits = scene.cast_rays(rays)
         # random numbers per pixel, drawn whether or not the pixel hits: the body's points
@@ -216,6 +242,10 @@ def scan_mesh(
         points = np.concatenate([points, cand])
         kind_a = np.concatenate([kind_a, np.full(len(cand), OUTLIER, dtype=np.int8)])
         camera = np.concatenate([camera, np.full(len(cand), -1, dtype=np.int16)])
-    log.debug("scanned %d points (%d body) from %d cameras", len(points),
-              int((kind_a == BODY).sum()), len(eyes))
+    log.debug(
+        "scanned %d points (%d body) from %d cameras",
+        len(points),
+        int((kind_a == BODY).sum()),
+        len(eyes),
+    )
     return ScanResult(surface=surface, points=points, kind=kind_a, camera=camera, cameras=eyes)

@@ -83,7 +83,9 @@ class Ellipsoid:
         k0 = np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
         scaled *= inv
         k1 = np.sqrt(np.einsum("ij,ij->i", scaled, scaled))
-        return np.where(k1 > 1e-12, k0 * (k0 - 1.0) / np.maximum(k1, 1e-12), -1.0 / float(inv.max()))
+        return np.where(
+            k1 > 1e-12, k0 * (k0 - 1.0) / np.maximum(k1, 1e-12), -1.0 / float(inv.max())
+        )
 
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned bounding box ``(lo, hi)``, each (3,) float."""

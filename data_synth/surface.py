@@ -75,9 +75,13 @@ def extract_mesh(body: Body, step: float | None = None) -> tuple[np.ndarray, np.
         near = _near_surface(values, spacing, 1.8)
         shape = (shape - 1) * 2 + 1
         spacing = spacing / 2.0
-        nearest = [np.minimum((np.arange(shape[i]) + 1) // 2, values.shape[i] - 1) for i in range(3)]
+        nearest = [
+            np.minimum((np.arange(shape[i]) + 1) // 2, values.shape[i] - 1) for i in range(3)
+        ]
         band = near[np.ix_(*nearest)]
-        values = np.where(values[np.ix_(*nearest)] < 0, -spacing * 2, spacing * 2).astype(np.float32)
+        values = np.where(values[np.ix_(*nearest)] < 0, -spacing * 2, spacing * 2).astype(
+            np.float32
+        )
         idx = np.nonzero(band)
         pts = lo + spacing * np.column_stack(idx).astype(np.float64)
         values[idx] = body.sdf(pts).astype(np.float32)
@@ -85,7 +89,10 @@ def extract_mesh(body: Body, step: float | None = None) -> tuple[np.ndarray, np.
     evaluated += _repair(body, values, band, lo, spacing)
     log.debug("surface grid %s, %d field evaluations", tuple(shape), evaluated)
     verts, faces, _normals, _values = marching_cubes(
-        values, level=0.0, spacing=(fine, fine, fine), mask=ndimage.binary_dilation(band),
+        values,
+        level=0.0,
+        spacing=(fine, fine, fine),
+        mask=ndimage.binary_dilation(band),
         allow_degenerate=False,
     )
     verts = verts.astype(np.float64) + lo
@@ -94,7 +101,9 @@ def extract_mesh(body: Body, step: float | None = None) -> tuple[np.ndarray, np.
     return verts, faces
 
 
-def _repair(body: Body, values: np.ndarray, band: np.ndarray, lo: np.ndarray, spacing: float) -> int:
+def _repair(
+    body: Body, values: np.ndarray, band: np.ndarray, lo: np.ndarray, spacing: float
+) -> int:
     """Evaluate every guessed node next to a sign change, until none is left (in place).
 
     The field is only a near-distance away from the surface (the ellipsoid bound,

@@ -12,9 +12,27 @@ from pcseg.cli.main import main
 
 def test_one_case_with_mesh_and_preview(tmp_path, capsys):
     out = tmp_path / "case.ply"
-    code = main(["synth", "--pose", "hands_joined", "--seed", "3", "-o", str(out), "--units", "mm",
-                 "--up", "y", "--floor", "--mesh", "--points", "8000", "--preview",
-                 str(tmp_path / "case.png")])
+    code = main(
+        [
+            "synth",
+            "--pose",
+            "hands_joined",
+            "--seed",
+            "3",
+            "-o",
+            str(out),
+            "--units",
+            "mm",
+            "--up",
+            "y",
+            "--floor",
+            "--mesh",
+            "--points",
+            "8000",
+            "--preview",
+            str(tmp_path / "case.png"),
+        ]
+    )
     assert code == 0
     for name in ("case.ply", "case.truth.ply", "case.landmarks.json", "case.mesh.ply", "case.png"):
         assert (tmp_path / name).stat().st_size > 0, name
@@ -32,8 +50,29 @@ def test_one_case_with_mesh_and_preview(tmp_path, capsys):
 
 def test_shape_options_are_applied(tmp_path, capsys):
     out = tmp_path / "tall.ply"
-    assert main(["synth", "--pose", "t_pose", "-o", str(out), "--stature", "1.95", "--sex", "female",
-                 "--girth", "1.3", "--points", "5000", "--cameras", "4", "-q"]) == 0
+    assert (
+        main(
+            [
+                "synth",
+                "--pose",
+                "t_pose",
+                "-o",
+                str(out),
+                "--stature",
+                "1.95",
+                "--sex",
+                "female",
+                "--girth",
+                "1.3",
+                "--points",
+                "5000",
+                "--cameras",
+                "4",
+                "-q",
+            ]
+        )
+        == 0
+    )
     assert capsys.readouterr().err == ""
     meta = json.loads((tmp_path / "tall.landmarks.json").read_text())["meta"]
     assert meta["stature_m"] == 1.95 and meta["shape"]["sex"] == "female"
@@ -43,8 +82,22 @@ def test_shape_options_are_applied(tmp_path, capsys):
 def test_dataset_index_and_refusal(tmp_path, capsys):
     out = tmp_path / "ds"
     previews = tmp_path / "previews"
-    assert main(["synth", "--dataset", str(out), "--n", "2", "--seed", "5",
-                 "--preview-dir", str(previews)]) == 0
+    assert (
+        main(
+            [
+                "synth",
+                "--dataset",
+                str(out),
+                "--n",
+                "2",
+                "--seed",
+                "5",
+                "--preview-dir",
+                str(previews),
+            ]
+        )
+        == 0
+    )
     index = json.loads((out / "index.json").read_text())
     assert index["generator"] == "data_synth" and index["seed"] == 5
     assert [c["name"] for c in index["cases"]] == ["case_000", "case_001"]

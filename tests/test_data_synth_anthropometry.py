@@ -50,8 +50,13 @@ def test_shape_from_overrides_without_shifting_the_stream():
 
 @pytest.mark.parametrize(
     "params, match",
-    [({"stature_m": 1.2}, "stature_m"), ({"girth": 3}, "girth"), ({"sex": "x"}, "sex"),
-     ({"height": 1.7}, "unknown"), ("tall", "BodyShape")],
+    [
+        ({"stature_m": 1.2}, "stature_m"),
+        ({"girth": 3}, "girth"),
+        ({"sex": "x"}, "sex"),
+        ({"height": 1.7}, "unknown"),
+        ("tall", "BodyShape"),
+    ],
 )
 def test_bad_shapes_are_refused(params, match):
     with pytest.raises(InputError, match=match):

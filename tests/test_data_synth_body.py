@@ -17,13 +17,17 @@ def t_pose():
 
 @pytest.mark.parametrize("pose", POSES)
 def test_joints_are_inside_the_body(pose):
-    body = build_body(BodyShape(stature_m=1.7, girth=0.8), pose_spec(pose, np.random.default_rng(2)))
+    body = build_body(
+        BodyShape(stature_m=1.7, girth=0.8), pose_spec(pose, np.random.default_rng(2))
+    )
     j = body.skeleton.joints
     inside = ["pelvis", "waist", "chest", "neck_base", "head"] + [
-        f"{k}_{s}" for k in ("shoulder", "elbow", "wrist", "hip", "knee", "ankle")
-        for s in ("left", "right")]
+        f"{k}_{s}"
+        for k in ("shoulder", "elbow", "wrist", "hip", "knee", "ankle")
+        for s in ("left", "right")
+    ]
     d = body.sdf(np.array([j[k] for k in inside]))
-    assert np.all(d < -0.005), dict(zip(inside, d.round(3)))
+    assert np.all(d < -0.005), dict(zip(inside, d.round(3), strict=True))
 
 
 def test_segment_fields_have_one_column_each(t_pose):
@@ -54,8 +58,10 @@ def test_hands_feet_and_face_have_front_back_cues(t_pose):
         # the thumb sticks out on one side of the palm only
         thumb = sk.dirs[f"thumb_{side}"]
         probe = wrist + hand * 0.04 * h
-        assert t_pose.sdf((probe + thumb * 0.03 * h)[None])[0] < t_pose.sdf(
-            (probe - thumb * 0.03 * h)[None])[0]
+        assert (
+            t_pose.sdf((probe + thumb * 0.03 * h)[None])[0]
+            < t_pose.sdf((probe - thumb * 0.03 * h)[None])[0]
+        )
         # feet reach forward from the ankle much more than backward
         ankle = sk.joints[f"ankle_{side}"]
         low = ankle - np.array([0, 0, 0.02]) * h

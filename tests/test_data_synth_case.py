@@ -20,8 +20,12 @@ def cases():
     out = {}
     for i, pose in enumerate(POSES):
         out[pose] = generate_case(
-            pose, 100 + i, floor=(i % 3 == 0), outliers=(i % 3 == 0),
-            units="mm" if i % 4 == 1 else "m", up="y" if i % 4 == 2 else "z",
+            pose,
+            100 + i,
+            floor=(i % 3 == 0),
+            outliers=(i % 3 == 0),
+            units="mm" if i % 4 == 1 else "m",
+            up="y" if i % 4 == 2 else "z",
         )
     return out
 
@@ -37,8 +41,19 @@ def _scale(case):
 
 
 def test_posture_names_are_the_contract():
-    assert POSES == ("t_pose", "a_pose", "arms_down", "hands_joined", "hands_on_hips", "walking",
-                     "arm_raised", "arms_crossed", "sitting", "squat", "arms_forward")
+    assert POSES == (
+        "t_pose",
+        "a_pose",
+        "arms_down",
+        "hands_joined",
+        "hands_on_hips",
+        "walking",
+        "arm_raised",
+        "arms_crossed",
+        "sitting",
+        "squat",
+        "arms_forward",
+    )
 
 
 @pytest.mark.parametrize("pose", POSES)
@@ -134,7 +149,9 @@ def test_units_and_up_axis_transform_exactly():
     np.testing.assert_allclose(other.points, 1000.0 * base.points @ rot.T, atol=1e-6)
     np.testing.assert_array_equal(other.labels, base.labels)
     for key in LANDMARK_KEYS:
-        np.testing.assert_allclose(other.landmarks[key], 1000.0 * rot @ base.landmarks[key], atol=1e-6)
+        np.testing.assert_allclose(
+            other.landmarks[key], 1000.0 * rot @ base.landmarks[key], atol=1e-6
+        )
     assert other.meta["up_vector"] == [0.0, 1.0, 0.0]
     assert base.meta["up_vector"] == [0.0, 0.0, 1.0]
     # the person's height runs along the up axis, in the stated units
@@ -161,7 +178,8 @@ def test_same_seed_same_bytes(tmp_path):
         assert (paths[0] / name).read_bytes() == (paths[1] / name).read_bytes(), name
     different = generate_case("hands_joined", 4, n_points=5_000)
     assert different.meta["stature_m"] != case.meta["stature_m"] or not np.array_equal(
-        different.points[:10], case.points[:10])
+        different.points[:10], case.points[:10]
+    )
 
 
 def test_write_case_files(cases, tmp_path):

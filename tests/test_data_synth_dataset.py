@@ -34,14 +34,15 @@ def test_plan_spans_postures_shapes_and_scan_settings():
 
 def test_generate_dataset_writes_an_index_of_relative_paths(tmp_path):
     calls = []
-    index_path = generate_dataset(tmp_path / "ds", n=2, seed=4,
-                                  progress=lambda i, n, name: calls.append((i, n, name)))
+    index_path = generate_dataset(
+        tmp_path / "ds", n=2, seed=4, progress=lambda i, n, name: calls.append((i, n, name))
+    )
     assert index_path == tmp_path / "ds" / "index.json"
     index = json.loads(index_path.read_text())
     assert index["generator"] == "data_synth" and index["version"] == 1 and index["seed"] == 4
     assert calls == [(1, 2, "case_000"), (2, 2, "case_001")]
     plan = plan_dataset(2, seed=4)
-    for entry, item in zip(index["cases"], plan):
+    for entry, item in zip(index["cases"], plan, strict=True):
         assert entry["pose"] == item["pose"] and entry["seed"] == item["seed"]
         assert entry["units"] == item["units"] and entry["up"] == item["up"]
         assert entry["shape"]["sex"] == item["shape"]["sex"]

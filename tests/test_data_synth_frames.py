@@ -14,15 +14,22 @@ from pcseg.errors import InputError
 @settings(max_examples=30, deadline=None)
 @given(st.floats(0, 360), st.sampled_from(["z", "y"]), st.sampled_from(["m", "mm"]))
 def test_output_frame_is_a_proper_similarity(facing, up, units):
-    frame = OutputFrame(facing_deg=facing, origin=np.array([0.1, -0.2, 0.05]),
-                        shift=np.array([0.3, -0.1]), units=units, up=up)
+    frame = OutputFrame(
+        facing_deg=facing,
+        origin=np.array([0.1, -0.2, 0.05]),
+        shift=np.array([0.3, -0.1]),
+        units=units,
+        up=up,
+    )
     r = frame.rotation
     np.testing.assert_allclose(r @ r.T, np.eye(3), atol=1e-12)
     assert np.linalg.det(r) == pytest.approx(1.0)  # never a mirror: left stays left
     p = np.random.default_rng(0).normal(size=(20, 3))
     out = frame.points(p)
     # points move as the rotated, scaled canonical offsets
-    np.testing.assert_allclose(out - frame.points(np.zeros((1, 3))), frame.scale * (p @ r.T), atol=1e-9)
+    np.testing.assert_allclose(
+        out - frame.points(np.zeros((1, 3))), frame.scale * (p @ r.T), atol=1e-9
+    )
     up_vec, forward = frame.vector([0, 0, 1]), frame.vector([0, 1, 0])
     np.testing.assert_allclose(up_vec, [0, 0, 1] if up == "z" else [0, 1, 0], atol=1e-12)
     # the canonical left (-x) lands on up x forward

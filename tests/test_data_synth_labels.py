@@ -70,7 +70,9 @@ def test_leg_and_torso_parts_split_at_knee_groin_and_waist(t_pose):
         # the groin crease and gluteal fold run below the hip joint's height, near it
         assert groin[:, 2].max() < j[f"hip_{side}"][2] + 0.03 * h
         assert np.linalg.norm(groin - j[f"hip_{side}"], axis=1).max() < 0.15 * h
-    waist = boundary_midpoints(verts, faces, labels, PART_IDS["lower_torso"], PART_IDS["upper_torso"])
+    waist = boundary_midpoints(
+        verts, faces, labels, PART_IDS["lower_torso"], PART_IDS["upper_torso"]
+    )
     assert np.abs(waist[:, 2] - j["waist"][2]).max() < 0.01 * h
     neck = boundary_midpoints(verts, faces, labels, PART_IDS["upper_torso"], PART_IDS["head"])
     assert np.abs(neck[:, 2] - j["neck_base"][2]).max() < 0.012 * h

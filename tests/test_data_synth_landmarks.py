@@ -90,7 +90,8 @@ def test_underarms_perineum_waist_and_neck(posed):
     # perineum: on the lower torso between the legs, near both thighs
     tree = cKDTree(verts)
     to_thigh = [tree.query(lm["fp11"])[0]] + [
-        np.linalg.norm(verts[labels == part] - lm["fp11"], axis=1).min() for part in (6, 8)]
+        np.linalg.norm(verts[labels == part] - lm["fp11"], axis=1).min() for part in (6, 8)
+    ]
     assert to_thigh[0] < 1e-9 and max(to_thigh) < 0.05 * h, (pose, to_thigh)
     midline = abs((lm["fp11"] - j["pelvis"]) @ body.skeleton.rotations["pelvis"][:, 0])
     assert midline < 0.03 * h

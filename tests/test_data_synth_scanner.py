@@ -25,13 +25,17 @@ def _distance_to_mesh(verts, faces, pts):
     import open3d as o3d
 
     scene = o3d.t.geometry.RaycastingScene()
-    scene.add_triangles(o3d.core.Tensor(verts.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32)))
+    scene.add_triangles(
+        o3d.core.Tensor(verts.astype(np.float32)), o3d.core.Tensor(faces.astype(np.uint32))
+    )
     return scene.compute_distance(o3d.core.Tensor(pts.astype(np.float32))).numpy()
 
 
 def test_captured_points_are_on_the_visible_surface(mesh):
     verts, faces = mesh
-    scan = scan_mesh(verts, faces, ScannerSettings(n_points=40_000, noise=0.001), np.random.default_rng(1), H)
+    scan = scan_mesh(
+        verts, faces, ScannerSettings(n_points=40_000, noise=0.001), np.random.default_rng(1), H
+    )
     assert np.all(scan.kind == BODY)
     assert abs(len(scan.points) - 40_000) < 0.1 * 40_000
     assert _distance_to_mesh(verts, faces, scan.surface).max() < 1e-4
@@ -52,8 +56,9 @@ def test_more_cameras_see_more(mesh):
     verts, faces = mesh
     unseen = []
     for n in (4, 8):
-        scan = scan_mesh(verts, faces, ScannerSettings(n_cameras=n, n_points=30_000),
-                         np.random.default_rng(2), H)
+        scan = scan_mesh(
+            verts, faces, ScannerSettings(n_cameras=n, n_points=30_000), np.random.default_rng(2), H
+        )
         unseen.append((cKDTree(scan.surface).query(verts)[0] > 0.025).mean())
         assert set(np.unique(scan.camera)) == set(range(n + 1))  # every camera, plus the top one
     assert unseen[1] < unseen[0]
@@ -63,12 +68,15 @@ def test_noise_is_proportional_to_stature(mesh):
     verts, faces = mesh
     spreads = []
     for noise in (0.0005, 0.002):
-        scan = scan_mesh(verts, faces, ScannerSettings(n_points=20_000, noise=noise),
-                         np.random.default_rng(3), H)
+        scan = scan_mesh(
+            verts, faces, ScannerSettings(n_points=20_000, noise=noise), np.random.default_rng(3), H
+        )
         spreads.append(np.linalg.norm(scan.points - scan.surface, axis=1).std())
     assert spreads[1] / spreads[0] == pytest.approx(4.0, rel=0.15)
     # depth noise of sigma plus a small sideways jitter: rms offset ~ sigma * sqrt(1 + 3 * 0.09)
-    scan = scan_mesh(verts, faces, ScannerSettings(n_points=20_000, noise=0.001), np.random.default_rng(3), H)
+    scan = scan_mesh(
+        verts, faces, ScannerSettings(n_points=20_000, noise=0.001), np.random.default_rng(3), H
+    )
     rms = np.sqrt((np.linalg.norm(scan.points - scan.surface, axis=1) ** 2).mean())
     assert rms == pytest.approx(0.001 * H * np.sqrt(1.27), rel=0.1)
 
@@ -76,8 +84,13 @@ def test_noise_is_proportional_to_stature(mesh):
 def test_floor_and_outliers(mesh):
     verts, faces = mesh
     plain = scan_mesh(verts, faces, ScannerSettings(n_points=60_000), np.random.default_rng(4), H)
-    scan = scan_mesh(verts, faces, ScannerSettings(n_points=60_000, floor=True, outliers=True),
-                     np.random.default_rng(4), H)
+    scan = scan_mesh(
+        verts,
+        faces,
+        ScannerSettings(n_points=60_000, floor=True, outliers=True),
+        np.random.default_rng(4),
+        H,
+    )
     floor = scan.kind == FLOOR
     out = scan.kind == OUTLIER
     assert floor.sum() > 1000 and 10 <= out.sum() <= 0.011 * len(scan.points)
@@ -100,7 +113,11 @@ def test_floor_and_outliers(mesh):
 
 def test_same_generator_state_same_scan(mesh):
     verts, faces = mesh
-    a = scan_mesh(verts, faces, ScannerSettings(n_points=10_000, outliers=True), np.random.default_rng(5), H)
-    b = scan_mesh(verts, faces, ScannerSettings(n_points=10_000, outliers=True), np.random.default_rng(5), H)
+    a = scan_mesh(
+        verts, faces, ScannerSettings(n_points=10_000, outliers=True), np.random.default_rng(5), H
+    )
+    b = scan_mesh(
+        verts, faces, ScannerSettings(n_points=10_000, outliers=True), np.random.default_rng(5), H
+    )
     np.testing.assert_array_equal(a.points, b.points)
     np.testing.assert_array_equal(a.kind, b.kind)

@@ -19,13 +19,17 @@ def test_bone_lengths_are_the_table_for_every_pose(pose):
     j, h = sk.joints, sk.stature
     for side in ("left", "right"):
         assert np.linalg.norm(j[f"elbow_{side}"] - j[f"shoulder_{side}"]) == pytest.approx(
-            PROPORTIONS["upper_arm"] * h, rel=1e-6)
+            PROPORTIONS["upper_arm"] * h, rel=1e-6
+        )
         assert np.linalg.norm(j[f"wrist_{side}"] - j[f"elbow_{side}"]) == pytest.approx(
-            PROPORTIONS["forearm"] * h, rel=1e-6)
+            PROPORTIONS["forearm"] * h, rel=1e-6
+        )
         assert np.linalg.norm(j[f"knee_{side}"] - j[f"hip_{side}"]) == pytest.approx(
-            PROPORTIONS["thigh"] * h, rel=1e-6)
+            PROPORTIONS["thigh"] * h, rel=1e-6
+        )
         assert np.linalg.norm(j[f"ankle_{side}"] - j[f"knee_{side}"]) == pytest.approx(
-            PROPORTIONS["shank"] * h, rel=1e-6)
+            PROPORTIONS["shank"] * h, rel=1e-6
+        )
         for key in ("hand", "palm", "thumb", "foot"):
             assert np.linalg.norm(sk.dirs[f"{key}_{side}"]) == pytest.approx(1.0)
         assert abs(sk.dirs[f"hand_{side}"] @ sk.dirs[f"palm_{side}"]) < 1e-9

@@ -10,8 +10,10 @@ from data_synth.body import build_body
 from data_synth.poses import POSES, pose_spec
 from data_synth.surface import DEFAULT_STEP, extract_mesh
 
+AVERAGE = BodyShape(stature_m=1.75)
 
-def _mesh(pose, shape=BodyShape(stature_m=1.75), seed=0):
+
+def _mesh(pose, shape=AVERAGE, seed=0):
     body = build_body(shape, pose_spec(pose, np.random.default_rng(seed)))
     return body, *extract_mesh(body)
 

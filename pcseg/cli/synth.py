@@ -33,30 +33,54 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     one.add_argument("-o", "--output", metavar="CASE.ply", help="where the input cloud goes")
     one.add_argument("--units", choices=("m", "mm"), default="m", help="output units (default m)")
     one.add_argument("--up", choices=("z", "y"), default="z", help="output up axis (default z)")
-    one.add_argument("--floor", action="store_true", help="add floor points under the feet (label 0)")
+    one.add_argument(
+        "--floor", action="store_true", help="add floor points under the feet (label 0)"
+    )
     one.add_argument("--outliers", action="store_true", help="add sparse stray points (label 0)")
-    one.add_argument("--cameras", type=int, default=6, metavar="N",
-                     help="depth cameras around the person, 4-8 (default 6), plus one above")
-    one.add_argument("--points", type=int, default=None, metavar="N",
-                     help="body points to keep (default: random 30k-70k)")
-    one.add_argument("--stature", type=float, default=None, metavar="M",
-                     help="stature in metres, 1.45-2.0 (default: random)")
+    one.add_argument(
+        "--cameras",
+        type=int,
+        default=6,
+        metavar="N",
+        help="depth cameras around the person, 4-8 (default 6), plus one above",
+    )
+    one.add_argument(
+        "--points",
+        type=int,
+        default=None,
+        metavar="N",
+        help="body points to keep (default: random 30k-70k)",
+    )
+    one.add_argument(
+        "--stature",
+        type=float,
+        default=None,
+        metavar="M",
+        help="stature in metres, 1.45-2.0 (default: random)",
+    )
     one.add_argument("--sex", choices=("female", "male"), default=None, help="default: random")
-    one.add_argument("--girth", type=float, default=None,
-                     help="build, 0.75 slim .. 1.5 heavy (default: random)")
+    one.add_argument(
+        "--girth", type=float, default=None, help="build, 0.75 slim .. 1.5 heavy (default: random)"
+    )
     one.add_argument("--mesh", action="store_true", help="also write the labelled body mesh")
     one.add_argument("--preview", metavar="PNG", help="draw the true labels, front and side views")
     many = parser.add_argument_group("a dataset")
     many.add_argument("--dataset", metavar="DIR", help="generate a dataset into DIR")
     many.add_argument("--n", type=int, default=60, help="number of cases (default 60)")
     many.add_argument("--preview-dir", metavar="DIR", help="draw a preview PNG of every case here")
-    parser.add_argument("--force", action="store_true",
-                        help="write into a non-empty dataset folder / over existing files")
+    parser.add_argument(
+        "--force",
+        action="store_true",
+        help="write into a non-empty dataset folder / over existing files",
+    )
 
 
 def _shape_args(args: argparse.Namespace) -> dict | None:
-    shape = {k: v for k, v in (("stature_m", args.stature), ("sex", args.sex), ("girth", args.girth))
-             if v is not None}
+    shape = {
+        k: v
+        for k, v in (("stature_m", args.stature), ("sex", args.sex), ("girth", args.girth))
+        if v is not None
+    }
     return shape or None
 
 
@@ -78,8 +102,14 @@ def _run_one(args: argparse.Namespace) -> int:
         if p.is_dir():
             raise WriteError(f"{p}: is a directory")
     case = generate_case(
-        args.pose, args.seed, units=args.units, up=args.up, floor=args.floor,
-        outliers=args.outliers, n_cameras=args.cameras, shape=_shape_args(args),
+        args.pose,
+        args.seed,
+        units=args.units,
+        up=args.up,
+        floor=args.floor,
+        outliers=args.outliers,
+        n_cameras=args.cameras,
+        shape=_shape_args(args),
         n_points=args.points,
     )
     entry = write_case(case, out, mesh=args.mesh)
@@ -91,8 +121,10 @@ def _run_one(args: argparse.Namespace) -> int:
         return 0
     sys.stderr.write(
         f"pcseg synth: {entry['name']}: {args.pose}, {len(case.points)} points, "
-        f"stature {case.meta['stature_m']:.2f} m -> {', '.join(entry[k] for k in ('input', 'truth', 'landmarks'))}"
-        + (f", {entry['mesh']}" if "mesh" in entry else "") + "\n"
+        f"stature {case.meta['stature_m']:.2f} m -> "
+        f"{', '.join(entry[k] for k in ('input', 'truth', 'landmarks'))}"
+        + (f", {entry['mesh']}" if "mesh" in entry else "")
+        + "\n"
     )
     return 0
 
@@ -122,8 +154,9 @@ def _run_dataset(args: argparse.Namespace) -> int:
 
             draw_preview(case, preview_dir / f"{entry['name']}.png")
 
-    index = generate_dataset(out, n=args.n, seed=args.seed, progress=progress, mesh=args.mesh,
-                             on_case=each)
+    index = generate_dataset(
+        out, n=args.n, seed=args.seed, progress=progress, mesh=args.mesh, on_case=each
+    )
     if not args.quiet:
         sys.stderr.write(f"\npcseg synth: wrote {args.n} cases, index {index}\n")
     return 0
