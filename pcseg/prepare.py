@@ -235,13 +235,14 @@ def _round3(x: float) -> float:
 
 
 def voxel_representatives(
-    points: np.ndarray, size: float, lo: np.ndarray
+    points: np.ndarray, size: float, lo: np.ndarray, valid: np.ndarray | None = None
 ) -> tuple[np.ndarray, np.ndarray]:
     """One representative point per occupied voxel.
 
     The representative is the point nearest the centre of its voxel, ties
     (duplicates) broken by coordinates, so the choice depends neither on the
-    order of the points nor on their units.
+    order of the points nor on their units. One stable sort of the voxel keys
+    does all the work.
 
     Parameters
     ----------
@@ -250,34 +251,45 @@ def voxel_representatives(
         Voxel edge, in the points' units.
     lo : (3,) float
         Grid corner.
+    valid : (n,) bool, optional
+        Only these points may represent (and occupy) a voxel.
 
     Returns
     -------
     reps : (v,) int
         Index into ``points`` of each voxel's representative, voxels in key order.
     voxel_of : (n,) int
-        Voxel (index into ``reps``) of every point.
+        Voxel (index into ``reps``) of every point; -1 for a point whose voxel
+        holds no valid point.
     """
+    n = len(points)
     rel = (points - lo) / size
     cells = np.floor(rel)
     keys = _voxel_keys(points, size, lo)
-    uniq, voxel_of = np.unique(keys, return_inverse=True)
-    voxel_of = voxel_of.ravel()
-    v = len(uniq)
+    order = np.argsort(keys, kind="stable")
+    sorted_keys = keys[order]
+    new_voxel = np.empty(n, dtype=bool)
+    new_voxel[:1] = True
+    new_voxel[1:] = sorted_keys[1:] != sorted_keys[:-1]
+    vox_sorted = np.cumsum(new_voxel) - 1
     # distance to the cube's centre, in voxel units: scale-free, and without the
     # exact ties that the centroid of a two-point voxel would create
     d2 = np.sum((rel - cells - 0.5) ** 2, axis=1)
-    order = np.argsort(voxel_of, kind="stable")
-    vs = voxel_of[order]
-    starts = np.flatnonzero(np.r_[True, vs[1:] != vs[:-1]])
-    dmin = np.minimum.reduceat(d2[order], starts)
-    best = order[d2[order] == dmin[vs]]  # nearest the centroid; several only on ties
-    bv = voxel_of[best]
-    if len(best) > v:  # ties (duplicates): smallest coordinates win, whatever the order
+    if valid is not None:
+        d2 = np.where(valid, d2, np.inf)
+    d_sorted = d2[order]
+    dmin = np.minimum.reduceat(d_sorted, np.flatnonzero(new_voxel))
+    is_best = (d_sorted == dmin[vox_sorted]) & np.isfinite(d_sorted)
+    best, bv = order[is_best], vox_sorted[is_best]  # several per voxel only on ties
+    if len(best) and np.any(bv[1:] == bv[:-1]):  # ties: smallest coordinates win
         sub = np.lexsort((points[best, 2], points[best, 1], points[best, 0], bv))
         best, bv = best[sub], bv[sub]
-    first = np.r_[True, bv[1:] != bv[:-1]]
+    first = np.r_[True, bv[1:] != bv[:-1]] if len(bv) else np.zeros(0, dtype=bool)
     reps = best[first]
+    rep_of_voxel = np.full(int(vox_sorted[-1]) + 1 if n else 0, -1, dtype=np.int64)
+    rep_of_voxel[bv[first]] = np.arange(len(reps))
+    voxel_of = np.empty(n, dtype=np.int64)
+    voxel_of[order] = rep_of_voxel[vox_sorted]
     return reps, voxel_of
 
 
@@ -521,11 +533,7 @@ def prepare_scan(
                 raise InputError("nothing is left above the floor; no body found")
             diag["floor_band"] = band
             # re-bin what is above the floor for the cluster analysis
-            reps, voxel_of = voxel_representatives(fpts[not_floor], clean_size, lo)
-            reps = np.flatnonzero(not_floor)[reps]
-            voxel_of_all = np.full(len(fpts), -1, dtype=np.int64)
-            voxel_of_all[not_floor] = voxel_of
-            voxel_of = voxel_of_all
+            reps, voxel_of = voxel_representatives(fpts, clean_size, lo, valid=not_floor)
             rpts = fpts[reps]
     diag["floor_up"] = floor_up
     diag["n_floor_points"] = int((~not_floor).sum())
