@@ -11,6 +11,7 @@ import numpy as np
 from pcseg import io
 from pcseg.errors import InputError
 
+from ._random import substreams
 from .anthropometry import BodyShape, shape_from
 from .body import build_body
 from .frames import OutputFrame
@@ -113,7 +114,7 @@ def generate_case(
     if seed < 0:
         raise InputError(f"seed should be a non-negative integer, is {seed}")
     rng = np.random.default_rng(seed)
-    rng_body, rng_place, rng_scan, rng_settings = rng.spawn(4)
+    rng_body, rng_place, rng_scan, rng_settings = substreams(rng, 4)
     body_shape = shape_from(shape, rng_body)
     spec = pose_spec(pose, rng_body)
     body = build_body(body_shape, spec)

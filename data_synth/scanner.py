@@ -16,6 +16,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ._random import substreams
+
 __all__ = ["ScanResult", "ScannerSettings", "scan_mesh"]
 
 log = logging.getLogger(__name__)
@@ -142,7 +144,7 @@ def scan_mesh(
     """
     import open3d as o3d
 
-    rng_cam, rng_keep, rng_noise, rng_floor, rng_out = rng.spawn(5)
+    rng_cam, rng_keep, rng_noise, rng_floor, rng_out = substreams(rng, 5)
     lo, hi = vertices.min(axis=0), vertices.max(axis=0)
     floor_z = float(lo[2])
     scene = o3d.t.geometry.RaycastingScene()
