@@ -48,6 +48,18 @@ def test_one_case_with_mesh_and_preview(tmp_path, capsys):
     assert "hands_joined" in capsys.readouterr().err
 
 
+def test_existing_files_are_not_overwritten_without_force(tmp_path, capsys):
+    scan = tmp_path / "mine.ply"
+    scan.write_bytes(b"a real scan")
+    args = ["synth", "--pose", "t_pose", "-o", str(scan), "--points", "4000", "--cameras", "4"]
+    assert main(args) == 2
+    assert "exists" in capsys.readouterr().err
+    assert scan.read_bytes() == b"a real scan"
+    assert not (tmp_path / "mine.truth.ply").exists()
+    assert main(args + ["--force"]) == 0
+    assert io.read(scan).n_points > 1000
+
+
 def test_shape_options_are_applied(tmp_path, capsys):
     out = tmp_path / "tall.ply"
     assert (

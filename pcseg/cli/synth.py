@@ -98,9 +98,14 @@ def _run_one(args: argparse.Namespace) -> int:
     paths = case_paths(out)
     if not out.parent.exists() and str(out.parent):
         raise WriteError(f"{out}: folder {out.parent} does not exist")
-    for p in paths.values():
+    wanted = [paths["input"], paths["truth"], paths["landmarks"]]
+    wanted += [paths["mesh"]] if args.mesh else []
+    wanted += [Path(args.preview)] if args.preview else []
+    for p in wanted:
         if p.is_dir():
             raise WriteError(f"{p}: is a directory")
+        if p.exists() and not args.force:
+            raise WriteError(f"{p}: exists; refusing to overwrite it (pass --force)")
     case = generate_case(
         args.pose,
         args.seed,
