@@ -7,7 +7,8 @@ One case::
 
 writes ``case.ply`` (the cloud, geometry only), ``case.truth.ply`` (same
 points with ``label``), ``case.landmarks.json`` (true landmarks and the case's
-metadata) and, with ``--mesh``, ``case.mesh.ply``. A dataset::
+metadata) and, with ``--mesh``, ``case.mesh.ply``; existing files are kept
+unless ``--force``. A dataset::
 
     pcseg synth --dataset DIR --n 60 [--seed S] [--preview-dir DIR] [--force]
 
