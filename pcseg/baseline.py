@@ -54,7 +54,9 @@ class KMeansSegmenter:
         """Cluster ``points`` (n, 3); ``faces`` is accepted and ignored."""
         points = np.asarray(points, dtype=np.float64)
         finite = finite_point_mask(points, min_points=self.n_clusters, what="k-means input")
-        model = KMeans(n_clusters=self.n_clusters, n_init=self.n_init, random_state=self.random_state)
+        model = KMeans(
+            n_clusters=self.n_clusters, n_init=self.n_init, random_state=self.random_state
+        )
         cluster = model.fit_predict(points[finite])
         self.labels_ = np.zeros(len(points), dtype=np.int64)
         self.labels_[finite] = cluster + 1

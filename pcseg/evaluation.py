@@ -141,8 +141,13 @@ def score_files(
     predicted = io.read_landmarks(pred_landmarks) if pred_landmarks else None
     true = io.read_landmarks(truth_landmarks) if truth_landmarks else None
     return score_labels(
-        pred.labels, truth.labels, truth.points, height, clusters=clusters,
-        predicted_landmarks=predicted, true_landmarks=true,
+        pred.labels,
+        truth.labels,
+        truth.points,
+        height,
+        clusters=clusters,
+        predicted_landmarks=predicted,
+        true_landmarks=true,
     )
 
 
@@ -163,8 +168,14 @@ class CaseResult:
     meta: dict = field(default_factory=dict)
 
     def to_dict(self) -> dict:
-        out = {"case": self.case, "pose": self.pose, "method": self.method,
-               "seconds": self.seconds, "error": self.error, "output": self.output}
+        out = {
+            "case": self.case,
+            "pose": self.pose,
+            "method": self.method,
+            "seconds": self.seconds,
+            "error": self.error,
+            "output": self.output,
+        }
         if self.scores is not None:
             out.update(self.scores.to_dict())
         return out
@@ -188,7 +199,9 @@ def load_index(dataset: str | Path) -> tuple[Path, list[dict]]:
     return index.parent, cases
 
 
-def _run_case(root: Path, entry: dict, method_name: str, out_dir: Path | None, seed: int) -> CaseResult:
+def _run_case(
+    root: Path, entry: dict, method_name: str, out_dir: Path | None, seed: int
+) -> CaseResult:
     name, pose = entry["name"], entry.get("pose", "?")
     start = time.perf_counter()
     try:
@@ -203,13 +216,18 @@ def _run_case(root: Path, entry: dict, method_name: str, out_dir: Path | None, s
         seconds = time.perf_counter() - start
         labels = np.asarray(method.labels_)
         if labels.shape != (truth.n_points,):
-            raise InputError(f"{method_name} returned {labels.shape} labels for {truth.n_points} points")
+            raise InputError(
+                f"{method_name} returned {labels.shape} labels for {truth.n_points} points"
+            )
         meta = _landmark_meta(landmarks_path)
         meta.update({k: entry[k] for k in ("units", "up", "stature_m") if k in entry})
         height = body_height(truth.points, truth.labels, meta)
         true_landmarks = io.read_landmarks(landmarks_path) if landmarks_path else None
         scores = score_labels(
-            labels, truth.labels, truth.points, height,
+            labels,
+            truth.labels,
+            truth.points,
+            height,
             clusters=method.label_kind == "clusters",
             predicted_landmarks=getattr(method, "landmarks_", None),
             true_landmarks=true_landmarks,
@@ -218,16 +236,26 @@ def _run_case(root: Path, entry: dict, method_name: str, out_dir: Path | None, s
         if out_dir is not None:
             target = out_dir / method_name / f"{name}.ply"
             target.parent.mkdir(parents=True, exist_ok=True)
-            io.write_labelled(target, scan, labels, label_kind=method.label_kind,
-                              comments=[f"pcseg method {method_name}"])
+            io.write_labelled(
+                target,
+                scan,
+                labels,
+                label_kind=method.label_kind,
+                comments=[f"pcseg method {method_name}"],
+            )
             output = str(target)
         return CaseResult(name, pose, method_name, seconds, scores=scores, output=output, meta=meta)
     except MethodUnavailable:
         raise
     except Exception as exc:  # one broken case is reported, never fatal to the run
         log.warning("%s (%s): %s failed: %s: %s", name, pose, method_name, type(exc).__name__, exc)
-        return CaseResult(name, pose, method_name, time.perf_counter() - start,
-                          error=f"{type(exc).__name__}: {exc}")
+        return CaseResult(
+            name,
+            pose,
+            method_name,
+            time.perf_counter() - start,
+            error=f"{type(exc).__name__}: {exc}",
+        )
 
 
 def evaluate_dataset(
@@ -299,17 +327,21 @@ def summarise(results: list[CaseResult]) -> dict:
     summary: dict[str, dict] = {}
     for method in dict.fromkeys(r.method for r in results):
         mine = [r for r in results if r.method == method]
-        poses = {pose: _row([r for r in mine if r.pose == pose])
-                 for pose in dict.fromkeys(r.pose for r in mine)}
+        poses = {
+            pose: _row([r for r in mine if r.pose == pose])
+            for pose in dict.fromkeys(r.pose for r in mine)
+        }
         summary[method] = {"overall": _row(mine), "poses": poses}
     return summary
 
 
 def _row(results: list[CaseResult]) -> dict:
     ok = [r for r in results if r.scores is not None]
+
     def mean(values):
         values = [v for v in values if v is not None and not np.isnan(v)]
         return float(np.mean(values)) if values else float("nan")
+
     lm = [v for r in ok for v in r.scores.landmark_error.values()]
     return {
         "cases": len(results),
@@ -347,8 +379,13 @@ def markdown_table(summary: dict) -> str:
                 cells += ["-"] * 6
                 continue
             acc = _fmt(r["accuracy"]) + (f" ({r['failed']} failed)" if r["failed"] else "")
-            cells += [acc, _fmt(r["miou"]), _fmt(r["tolerant_accuracy"]),
-                      _fmt(r["left_right_correct"], 2), _fmt(r["median_landmark_error"]),
-                      _fmt(r["seconds"], 2)]
+            cells += [
+                acc,
+                _fmt(r["miou"]),
+                _fmt(r["tolerant_accuracy"]),
+                _fmt(r["left_right_correct"], 2),
+                _fmt(r["median_landmark_error"]),
+                _fmt(r["seconds"], 2),
+            ]
         lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

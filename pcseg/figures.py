@@ -11,7 +11,7 @@ from typing import Sequence
 
 import numpy as np
 
-from .parts import PART_NAMES, PALETTE, label_colors
+from .parts import PALETTE, PART_NAMES, label_colors
 
 __all__ = [
     "body_view_frame",
@@ -89,8 +89,16 @@ def project(points: np.ndarray, frame, view: str = "front") -> tuple[np.ndarray,
     raise ValueError(f"view should be 'front' or 'side', is {view!r}")
 
 
-def draw_labels(ax, points: np.ndarray, labels: np.ndarray, frame, view: str = "front",
-                max_points: int = 20000, size: float = 0.6, title: str | None = None) -> None:
+def draw_labels(
+    ax,
+    points: np.ndarray,
+    labels: np.ndarray,
+    frame,
+    view: str = "front",
+    max_points: int = 20000,
+    size: float = 0.6,
+    title: str | None = None,
+) -> None:
     """Scatter a labelled cloud on ``ax`` in the part palette, nearest points on top."""
     keep = np.all(np.isfinite(points), axis=1)
     idx = np.flatnonzero(keep)
@@ -146,10 +154,24 @@ def comparison_figure(
                 ax.text(0.5, 0.5, "n/a", ha="center", va="center", transform=ax.transAxes)
                 continue
             caption = row.get("captions", {}).get(column, "")
-            draw_labels(ax, row["points"], labels, row["frame"], "front",
-                        title=f"{column}\n{caption}" if r == 0 else caption)
-        axes[r, 0].text(-0.08, 0.5, row["label"], rotation=90, ha="right", va="center",
-                        transform=axes[r, 0].transAxes, fontsize=9)
+            draw_labels(
+                ax,
+                row["points"],
+                labels,
+                row["frame"],
+                "front",
+                title=f"{column}\n{caption}" if r == 0 else caption,
+            )
+        axes[r, 0].text(
+            -0.08,
+            0.5,
+            row["label"],
+            rotation=90,
+            ha="right",
+            va="center",
+            transform=axes[r, 0].transAxes,
+            fontsize=9,
+        )
     fig.legend(handles=legend_handles(), loc="lower center", ncol=6, fontsize=7, frameon=False)
     if title:
         fig.suptitle(title, fontsize=10)
@@ -197,19 +219,33 @@ def segmentation_report(
     from .parts import LANDMARK_NAMES
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 7))
-    for ax, view in zip(axes, ("front", "side")):
-        draw_labels(ax, points, labels, frame, view, max_points=40000, size=1.0,
-                    title=f"{view} view")
+    for ax, view in zip(axes, ("front", "side"), strict=True):
+        draw_labels(
+            ax, points, labels, frame, view, max_points=40000, size=1.0, title=f"{view} view"
+        )
         if candidates is not None and len(candidates):
             xy, _ = project(np.asarray(candidates), frame, view)
             ax.scatter(xy[:, 0], xy[:, 1], s=6, c="black", marker=".", linewidths=0)
         for key, xyz in landmarks.items():
             xy, _ = project(np.asarray(xyz)[None], frame, view)
-            ax.scatter(xy[:, 0], xy[:, 1], s=40, facecolors="white", edgecolors="black",
-                       linewidths=1.2, zorder=5)
+            ax.scatter(
+                xy[:, 0],
+                xy[:, 1],
+                s=40,
+                facecolors="white",
+                edgecolors="black",
+                linewidths=1.2,
+                zorder=5,
+            )
             if view == "front":
-                ax.annotate(f"{key} {LANDMARK_NAMES[key]}", xy[0], xytext=(5, 3),
-                            textcoords="offset points", fontsize=6.5, zorder=6)
+                ax.annotate(
+                    f"{key} {LANDMARK_NAMES[key]}",
+                    xy[0],
+                    xytext=(5, 3),
+                    textcoords="offset points",
+                    fontsize=6.5,
+                    zorder=6,
+                )
     fig.legend(handles=legend_handles()[1:], loc="lower center", ncol=4, fontsize=7, frameon=False)
     if title:
         fig.suptitle(title, fontsize=10)

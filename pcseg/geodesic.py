@@ -35,6 +35,9 @@ log = logging.getLogger(__name__)
 def estimate_normals(points: np.ndarray, k: int = 16) -> tuple[np.ndarray, np.ndarray]:
     """Unoriented unit normals and surface variation by PCA of k nearest neighbours.
 
+    The plane is fitted twice: the second time to the 60% of the neighbours
+    nearest the first plane, so that a second surface close by does not tilt it.
+
     Parameters
     ----------
     points : (n, 3) float
@@ -52,11 +55,21 @@ def estimate_normals(points: np.ndarray, k: int = 16) -> tuple[np.ndarray, np.nd
     """
     k = min(k, len(points))
     _, idx = cKDTree(points).query(points, k=k)
-    nbrs = points[idx] - points[idx].mean(axis=1, keepdims=True)
-    cov = np.einsum("nki,nkj->nij", nbrs, nbrs)
-    vals, vecs = np.linalg.eigh(cov)
-    variation = vals[:, 0] / np.maximum(vals.sum(axis=1), 1e-300)
-    return vecs[:, :, 0], variation
+    nbrs = points[idx]
+    normals, variation = _pca_normals(nbrs)  # variation of the whole neighbourhood
+    # a neighbourhood that reaches a second surface nearby (a hand over the
+    # thigh) tilts the plane: fit again to the points nearest the first plane
+    offset = np.abs(np.einsum("nkj,nj->nk", nbrs - points[:, None, :], normals))
+    keep = np.argsort(offset, axis=1)[:, : max(3, int(0.6 * k))]
+    normals, _ = _pca_normals(np.take_along_axis(nbrs, keep[:, :, None], axis=1))
+    return normals, variation
+
+
+def _pca_normals(nbrs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Normals and surface variation of neighbourhoods (n, k, 3); returns (n, 3), (n,)."""
+    centred = nbrs - nbrs.mean(axis=1, keepdims=True)
+    vals, vecs = np.linalg.eigh(np.einsum("nki,nkj->nij", centred, centred))
+    return vecs[:, :, 0], vals[:, 0] / np.maximum(vals.sum(axis=1), 1e-300)
 
 
 def geodesic_graph(
@@ -82,7 +95,10 @@ def geodesic_graph(
     max_variation : float
         Points whose neighbourhood is this far from a sheet (see
         :func:`estimate_normals`) sit on the sharp crease where two surfaces
-        touch; they keep no edges (a smooth sheet measures about 0.005).
+        touch; they keep no edges (a smooth sheet measures about 0.005). Off by
+        default: on body scans at the working resolution, fingers, wrists and
+        noise measure 0.02-0.05 as well, and cutting them (10-30% of the points,
+        measured) breaks the body apart.
 
     Returns
     -------
@@ -108,8 +124,13 @@ def geodesic_graph(
     keep &= smooth[rows] & smooth[cols]
     graph = sparse.coo_matrix((lengths[keep], (rows[keep], cols[keep])), shape=(n, n)).tocsr()
     graph = graph.maximum(graph.T).tocsr()
-    log.debug("geodesic graph: %d points (%d on creases), %d of %d edges kept",
-              n, int((~smooth).sum()), int(keep.sum()), len(keep))
+    log.debug(
+        "geodesic graph: %d points (%d on creases), %d of %d edges kept",
+        n,
+        int((~smooth).sum()),
+        int(keep.sum()),
+        len(keep),
+    )
     return graph
 
 

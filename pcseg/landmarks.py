@@ -4,21 +4,21 @@ The paper picks its 13 semantic points by hand from the HKS candidates; here
 they are found from the body's geodesic structure, on working points in
 metres with +z up (see :mod:`pcseg.prepare`):
 
-1. *Extremities.* The five candidates of largest average geodesic distance,
-   mutually far apart, are the tips of the head, hands and feet.
-2. *Which is which.* Each tip moves to the far end of its protrusion; the
-   feet are the two lowest tips, the head the highest of the rest unless a
-   much thinner tip rises above it (a raised hand), the hands the other two.
-3. *Limbs.* From each tip, level-set rings of geodesic distance trace the limb
+1. *Extremities and which is which* (:func:`choose_body_tips`). Among the HKS
+   candidates the feet are the two lowest, the head the highest persistent
+   one unless a much thinner one rises above it (a raised hand), the hands the
+   two farthest from the head. Each tip then moves to the far end of its
+   protrusion (:func:`refine_tips`).
+2. *Limbs.* From each tip, level-set rings of geodesic distance trace the limb
    (:mod:`pcseg.levelsets`): the ring radius jumps where the limb joins the
    torso (its root: underarm, crotch), and the axis bends at the elbow or
    knee; a straight limb puts the joint at its anthropometric share of the
    tip-to-root length.
-4. *Left and right.* Feet point forward: the toe tips lie in front of the
+3. *Left and right.* Feet point forward: the toe tips lie in front of the
    ankles, which gives the facing direction, and the person's left is
    ``up x front``. A limb's side is the side of its root, not of its tip, so
    crossed arms keep their names.
-5. *Torso.* The perineum is the lowest torso point equidistant from both
+4. *Torso.* The perineum is the lowest torso point equidistant from both
    feet; the neck the base of the narrowest ring below the head; the waist
    line point the centre of the narrowest torso slice between them.
 """
@@ -36,11 +36,9 @@ from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreadin
 
 __all__ = [
     "LimbProfile",
-    "choose_extremities",
     "choose_body_tips",
     "refine_tips",
     "tip_thickness",
-    "identify_extremities",
     "limb_profile",
     "facing_direction",
     "perineum_node",
@@ -104,55 +102,9 @@ class LimbProfile:
     rings: Rings = field(repr=False)
 
 
-def _average_geodesic(graph: sparse.csr_matrix, nodes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    d = csgraph.dijkstra(graph, directed=False, indices=nodes)
-    finite = np.where(np.isfinite(d), d, np.nan)
-    return np.nanmean(finite, axis=1), d
-
-
-def choose_extremities(
-    graph: sparse.csr_matrix,
-    candidates: np.ndarray,
-    n: int = 5,
-    min_separation: float = 0.35,
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Pick ``n`` extremity tips among candidates by average geodesic distance.
-
-    Parameters
-    ----------
-    graph : (w, w) sparse matrix
-        Surface graph, metres.
-    candidates : (c,) int
-        Candidate nodes (HKS feature points, possibly with more).
-    n : int
-        Tips to pick.
-    min_separation : float
-        Tips are at least this far apart geodesically (metres).
-
-    Returns
-    -------
-    tips : (n,) int
-        Chosen nodes, most extreme first (fewer if the candidates run out).
-    distances : (n, w) float
-        Geodesic distance from each tip to every node.
-    agd : (n,) float
-        Average geodesic distance of each tip.
-    """
-    candidates = np.unique(np.asarray(candidates, dtype=np.int64))
-    agd, d = _average_geodesic(graph, candidates)
-    order = np.argsort(-np.nan_to_num(agd, nan=-np.inf))
-    chosen: list[int] = []
-    for i in order:
-        if len(chosen) == n:
-            break
-        if all(d[j, candidates[i]] >= min_separation for j in chosen):
-            chosen.append(i)
-    chosen_arr = np.asarray(chosen, dtype=np.int64)
-    return candidates[chosen_arr], d[chosen_arr], agd[chosen_arr]
-
-
-def refine_tips(graph: sparse.csr_matrix, tips: np.ndarray, tip_distances: np.ndarray,
-                radius: float = 0.25) -> tuple[np.ndarray, np.ndarray]:
+def refine_tips(
+    graph: sparse.csr_matrix, tips: np.ndarray, tip_distances: np.ndarray, radius: float = 0.25
+) -> tuple[np.ndarray, np.ndarray]:
     """Move each tip to the extremity proper: the point of its neighbourhood farthest from the body.
 
     A protrusion's HKS maximum can sit on its side (the heel, the back of the
@@ -189,8 +141,9 @@ def refine_tips(graph: sparse.csr_matrix, tips: np.ndarray, tip_distances: np.nd
     return refined, csgraph.dijkstra(graph, directed=False, indices=refined)
 
 
-def tip_thickness(points: np.ndarray, tip_distances: np.ndarray, lo: float = 0.06,
-                  hi: float = 0.14) -> np.ndarray:
+def tip_thickness(
+    points: np.ndarray, tip_distances: np.ndarray, lo: float = 0.06, hi: float = 0.14
+) -> np.ndarray:
     """Median ring radius of each tip's protrusion between ``lo`` and ``hi`` metres from it.
 
     A head is about 8 cm in radius there, a hand or foot 2-5 cm.
@@ -205,49 +158,6 @@ def tip_thickness(points: np.ndarray, tip_distances: np.ndarray, lo: float = 0.0
         sel = rings.distance >= lo
         out.append(float(np.nanmedian(rings.radii[sel])) if np.any(rings.counts[sel]) else 0.0)
     return np.asarray(out)
-
-
-def identify_extremities(points: np.ndarray, tips: np.ndarray, tip_distances: np.ndarray,
-                         up: np.ndarray) -> tuple[dict[str, object], float]:
-    """Name five tips head, hands and feet.
-
-    The feet are the two lowest tips (standing, walking, sitting and squatting
-    alike). Of the other three the head is the highest, unless a tip above it
-    is much thinner than another (a raised hand over the head): then the
-    thickest. Geodesic distances between tips are not used here: a hand
-    resting on the thigh makes them lie.
-
-    Parameters
-    ----------
-    points : (w, 3) float
-    tips : (5,) int
-    tip_distances : (5, w) float
-    up : (3,) float
-
-    Returns
-    -------
-    roles : dict
-        ``{"head": i, "hands": (i, j), "feet": (k, l)}``, indices into ``tips``.
-    confidence : float
-        In [0, 1]: how clearly the feet are lowest and the head stands out.
-    """
-    height = points[tips] @ up
-    order = np.argsort(height)
-    feet = (int(order[0]), int(order[1]))
-    upper = [int(i) for i in order[2:]]
-    thick = tip_thickness(points, tip_distances[upper])
-    highest = int(np.argmax(height[upper]))
-    thickest = int(np.argmax(thick))
-    head_slot = highest
-    if thick[highest] < 0.6 * thick[thickest]:
-        head_slot = thickest
-    head = upper[head_slot]
-    hands = tuple(i for i in upper if i != head)
-    others = sorted(thick[k] for k in range(3) if k != head_slot)
-    feet_gap = (height[order[2]] - height[order[1]]) / max(np.ptp(height), 1e-9)
-    thick_margin = (thick[head_slot] - others[-1]) / max(thick[head_slot], 1e-9)
-    confidence = float(np.clip(min(feet_gap / 0.2, thick_margin / 0.3), 0.0, 1.0))
-    return {"head": head, "hands": hands, "feet": feet}, confidence
 
 
 def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) -> LimbProfile:
@@ -271,7 +181,9 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
     onset = spreading_onset(rings.radii, RING_STEP, start)
     if onset is None:  # no clear torso: take the ring where the radius grows most
         grow = np.diff(np.nan_to_num(rings.radii, nan=0.0))
-        onset = int(start + np.argmax(grow[start:]) + 1) if len(grow) > start else len(rings.radii) - 1
+        onset = (
+            int(start + np.argmax(grow[start:]) + 1) if len(grow) > start else len(rings.radii) - 1
+        )
     limb_radius = float(np.nanmedian(rings.radii[1:onset])) if onset > 1 else RING_STEP
     # the spreading shows about one limb radius past the junction
     back = int(round(ROOT_BACKOFF[kind] * limb_radius / RING_STEP))
@@ -292,9 +204,14 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
     joint_ring = int(np.clip(joint_ring, 1, root))
     joint = _ring_centre(rings, joint_ring)
     return LimbProfile(
-        tip=int(tip), root_ring=rings.members(root), root_distance=root_distance,
-        root_centre=_ring_centre(rings, root), joint=joint, joint_from_bend=from_bend,
-        root_jump=root_jump, rings=rings,
+        tip=int(tip),
+        root_ring=rings.members(root),
+        root_distance=root_distance,
+        root_centre=_ring_centre(rings, root),
+        joint=joint,
+        joint_from_bend=from_bend,
+        root_jump=root_jump,
+        rings=rings,
     )
 
 
@@ -305,7 +222,9 @@ def _ring_centre(rings: Rings, i: int) -> np.ndarray:
     return rings.centres[j].copy()
 
 
-def facing_direction(points: np.ndarray, feet: list[LimbProfile], up: np.ndarray) -> tuple[np.ndarray, float]:
+def facing_direction(
+    points: np.ndarray, feet: list[LimbProfile], up: np.ndarray
+) -> tuple[np.ndarray, float]:
     """The direction the person faces, from the feet pointing forward.
 
     Parameters
@@ -327,7 +246,11 @@ def facing_direction(points: np.ndarray, feet: list[LimbProfile], up: np.ndarray
     for leg in feet:
         rings = leg.rings
         # the ankle region: rings 0.16-0.26 m from the toe tip
-        sel = [i for i in range(len(rings.distance)) if 0.16 <= rings.distance[i] <= 0.26 and rings.counts[i]]
+        sel = [
+            i
+            for i in range(len(rings.distance))
+            if 0.16 <= rings.distance[i] <= 0.26 and rings.counts[i]
+        ]
         if not sel:
             continue
         ankle = np.nanmean(rings.centres[sel], axis=0)
@@ -349,9 +272,16 @@ def facing_direction(points: np.ndarray, feet: list[LimbProfile], up: np.ndarray
     return front, agreement * length
 
 
-def perineum_node(points: np.ndarray, d_left: np.ndarray, d_right: np.ndarray,
-                  root_left: float, root_right: float, up: np.ndarray,
-                  tolerance: float = 0.03, hips: tuple | None = None) -> int:
+def perineum_node(
+    points: np.ndarray,
+    d_left: np.ndarray,
+    d_right: np.ndarray,
+    root_left: float,
+    root_right: float,
+    up: np.ndarray,
+    tolerance: float = 0.03,
+    hips: tuple | None = None,
+) -> int:
     """The crotch: the lowest torso point equally far from both feet.
 
     Parameters
@@ -381,7 +311,9 @@ def perineum_node(points: np.ndarray, d_left: np.ndarray, d_right: np.ndarray,
         if width > 0:
             lateral = (points - 0.5 * (left_hip + right_hip)) @ (across / width)
             torso &= np.abs(lateral) < 0.5 * width
-    mid = torso & (np.abs(d_left - d_right) < tolerance)
+    gap = np.full(len(points), np.inf)
+    gap[finite] = np.abs(d_left[finite] - d_right[finite])
+    mid = torso & (gap < tolerance)
     if not mid.any():
         mid = torso if torso.any() else finite
     height = points @ up
@@ -410,12 +342,20 @@ def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.
     if jump is None:
         jump = min(narrow + 3, len(radii) - 1)
     base = max(jump - 1, narrow)
-    confidence = float(np.clip((radii[jump] / radii[narrow] - 1.0) / 1.0, 0.0, 1.0))
+    ratio = radii[jump] / radii[narrow] if radii[narrow] > 0 else np.nan
+    confidence = float(np.clip(ratio - 1.0, 0.0, 1.0)) if np.isfinite(ratio) else 0.0
     return _ring_centre(rings, base), rings.members(base), confidence
 
 
-def waist_centre(points: np.ndarray, torso: np.ndarray, perineum: np.ndarray, neck: np.ndarray,
-                 lo: float = 0.28, hi: float = 0.6, n_slices: int = 17) -> tuple[np.ndarray, float]:
+def waist_centre(
+    points: np.ndarray,
+    torso: np.ndarray,
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    lo: float = 0.28,
+    hi: float = 0.6,
+    n_slices: int = 17,
+) -> tuple[np.ndarray, float]:
     """Centre of the narrowest torso slice between perineum and neck.
 
     Parameters

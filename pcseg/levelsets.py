@@ -44,8 +44,9 @@ class Rings:
         return np.flatnonzero(self.bins == i)
 
 
-def level_set_rings(points: np.ndarray, distance: np.ndarray, step: float,
-                    max_distance: float) -> Rings:
+def level_set_rings(
+    points: np.ndarray, distance: np.ndarray, step: float, max_distance: float
+) -> Rings:
     """Cut a distance field into rings.
 
     Parameters
@@ -139,8 +140,14 @@ def first_jump(radii: np.ndarray, start: int, ratio: float, sustain: int = 2) ->
     return None
 
 
-def spreading_onset(radii: np.ndarray, step: float, start: int, slope: float = 0.3,
-                    half_width: int = 2, sustain: int = 3) -> int | None:
+def spreading_onset(
+    radii: np.ndarray,
+    step: float,
+    start: int,
+    slope: float = 0.3,
+    half_width: int = 2,
+    sustain: int = 3,
+) -> int | None:
     """First ring from ``start`` on where the rings start spreading like a disc.
 
     Along a limb the ring radius barely changes with distance; once the

@@ -30,7 +30,14 @@ from .parts import BACKGROUND, PART_BOUNDING_LANDMARKS
 
 log = logging.getLogger(__name__)
 
-__all__ = ["anchor_ring", "peel", "peel_parts", "split_head", "fill_unlabelled", "LIMB_AND_TORSO_ORDER"]
+__all__ = [
+    "anchor_ring",
+    "peel",
+    "peel_parts",
+    "split_head",
+    "fill_unlabelled",
+    "LIMB_AND_TORSO_ORDER",
+]
 
 #: parts cut by eq. 14 before the head/upper-torso split, in Table 2 order.
 LIMB_AND_TORSO_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 9)
@@ -39,8 +46,9 @@ LIMB_AND_TORSO_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 9)
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
 
 
-def anchor_ring(points: np.ndarray, centre: np.ndarray, tree: cKDTree | None = None,
-                width: float = 0.25) -> np.ndarray:
+def anchor_ring(
+    points: np.ndarray, centre: np.ndarray, tree: cKDTree | None = None, width: float = 0.25
+) -> np.ndarray:
     """The surface points nearest to a (possibly interior) landmark.
 
     Parameters
@@ -91,7 +99,9 @@ def _usable_anchor(graph: sparse.csr_matrix, piece: np.ndarray, nodes: np.ndarra
     return np.array([int(np.argmin(around))])
 
 
-def _subgraph_distances(graph: sparse.csr_matrix, piece: np.ndarray, sources: np.ndarray) -> np.ndarray:
+def _subgraph_distances(
+    graph: sparse.csr_matrix, piece: np.ndarray, sources: np.ndarray
+) -> np.ndarray:
     """Geodesic distance from the nearest of ``sources`` within the ``piece`` nodes; (w,) float."""
     out = np.full(len(piece), np.inf)
     src = _usable_anchor(graph, piece, sources)
@@ -224,8 +234,9 @@ def peel(
     return labels
 
 
-def fill_unlabelled(points: np.ndarray, labels: np.ndarray, alive: np.ndarray | None = None,
-                    k: int = 5) -> np.ndarray:
+def fill_unlabelled(
+    points: np.ndarray, labels: np.ndarray, alive: np.ndarray | None = None, k: int = 5
+) -> np.ndarray:
     """Give every alive point left at 0 the majority label of its nearest labelled points.
 
     Parameters

@@ -77,8 +77,15 @@ class Segmenter:
     label_kind = "parts"
     name = "segment"
 
-    def __init__(self, units=None, up=None, landmarks=None, k: int = 5, l: int = 50,
-                 target_points: int = DEFAULT_TARGET_POINTS):
+    def __init__(
+        self,
+        units=None,
+        up=None,
+        landmarks=None,
+        k: int = 5,
+        l: int = 50,  # noqa: E741 - the paper's name
+        target_points: int = DEFAULT_TARGET_POINTS,
+    ):
         self.units = units
         self.up = up
         self.landmarks = landmarks
@@ -89,26 +96,39 @@ class Segmenter:
     def fit(self, points: np.ndarray, faces: np.ndarray | None = None) -> "Segmenter":
         """Segment ``points`` (n, 3) (with ``faces`` (m, 3) for a mesh)."""
         start = time.perf_counter()
-        feats = detect_features(points, faces, units=self.units, up=self.up, k=self.k, l=self.l,
-                                target_points=self.target_points)
+        feats = detect_features(
+            points,
+            faces,
+            units=self.units,
+            up=self.up,
+            k=self.k,
+            l=self.l,
+            target_points=self.target_points,
+        )
         prepared = feats.prepared
         work = prepared.working_points
         t_features = time.perf_counter()
         graph = geodesic_graph(work)
         component = largest_components(graph, min_share=0.0)
         alive = component == 0
-        diagnostics: dict = {"features": feats.diagnostics, "working_points": len(work),
-                             "main_component_share": float(alive.mean())}
+        diagnostics: dict = {
+            "features": feats.diagnostics,
+            "working_points": len(work),
+            "main_component_share": float(alive.mean()),
+        }
         override = {}
         if self.landmarks:
             unknown = set(self.landmarks) - set(LANDMARK_KEYS)
             if unknown:
                 raise InputError(f"unknown landmark keys: {', '.join(sorted(unknown))}")
-            override = {key: prepared.to_canonical(np.asarray(xyz, float)[None])[0]
-                        for key, xyz in self.landmarks.items()}
+            override = {
+                key: prepared.to_canonical(np.asarray(xyz, float)[None])[0]
+                for key, xyz in self.landmarks.items()
+            }
         persistence = [len(t) / len(feats.times) for t in feats.candidate_times]
-        result = _locate_and_peel(work, graph, alive, feats.candidates, persistence, override,
-                                  diagnostics)
+        result = _locate_and_peel(
+            work, graph, alive, feats.candidates, persistence, override, diagnostics
+        )
         labels_w, canonical, confidence = result
         labels = np.full(prepared.n_input, BACKGROUND, dtype=np.int64)
         body = prepared.body_mask
@@ -117,9 +137,11 @@ class Segmenter:
         self.landmarks_ = {key: prepared.to_input(canonical[key][None])[0] for key in LANDMARK_KEYS}
         self.confidence_ = confidence
         self.candidates_ = prepared.to_input(work[feats.candidates])
-        diagnostics["timings"] = {"features_s": t_features - start,
-                                  "segment_s": time.perf_counter() - t_features,
-                                  "total_s": time.perf_counter() - start}
+        diagnostics["timings"] = {
+            "features_s": t_features - start,
+            "segment_s": time.perf_counter() - t_features,
+            "total_s": time.perf_counter() - start,
+        }
         self.prepared_ = prepared
         self.features_ = feats
         self.diagnostics_ = diagnostics
@@ -150,15 +172,23 @@ def _locate_and_peel(work, graph, alive, candidates, persistence, override, diag
         log.warning("HKS candidates hold fewer than 5 separate tips; adding geodesic far points")
         try:
             roles, tips, tip_d, role_conf = choose_body_tips(
-                work, graph, np.concatenate([pool, extra]),
-                np.concatenate([persistence, np.ones(len(extra))]), UP)
+                work,
+                graph,
+                np.concatenate([pool, extra]),
+                np.concatenate([persistence, np.ones(len(extra))]),
+                UP,
+            )
         except ValueError:
-            raise InputError("could not find five extremities (head, hands, feet) on this body") from None
+            raise InputError(
+                "could not find five extremities (head, hands, feet) on this body"
+            ) from None
     tips, tip_d = refine_tips(graph, tips, tip_d)
     head_top = int(tips[roles["head"]])
     # user tips replace the automatic tip nearest to them
-    limbs: dict[str, list[int]] = {"arm": [int(tips[i]) for i in roles["hands"]],
-                                   "leg": [int(tips[i]) for i in roles["feet"]]}
+    limbs: dict[str, list[int]] = {
+        "arm": [int(tips[i]) for i in roles["hands"]],
+        "leg": [int(tips[i]) for i in roles["feet"]],
+    }
     fixed_sides: dict[str, dict[int, str]] = {"arm": {}, "leg": {}}
     for kind, (left_key, right_key) in TIPS.items():
         for key in (left_key, right_key):
@@ -168,8 +198,9 @@ def _locate_and_peel(work, graph, alive, candidates, persistence, override, diag
                 limbs[kind][slot] = node
                 fixed_sides[kind][slot] = key
     distances = {node: geodesic_distances(graph, node) for kind in limbs for node in limbs[kind]}
-    profiles = {kind: [limb_profile(work, distances[t], t, kind) for t in limbs[kind]]
-                for kind in limbs}
+    profiles = {
+        kind: [limb_profile(work, distances[t], t, kind) for t in limbs[kind]] for kind in limbs
+    }
     front, front_conf = facing_direction(work, profiles["leg"], UP)
     left = np.cross(UP, front)
     diagnostics["front"] = front.tolist()
@@ -186,10 +217,12 @@ def _locate_and_peel(work, graph, alive, candidates, persistence, override, diag
         for slot, key in ((left_slot, left_key), (1 - left_slot, right_key)):
             named[key] = pair[slot]
             positions[key] = work[pair[slot].tip]
-            confidence[key] = float(role_conf * min(1.0, front_conf + 0.5) * min(1.0, margin / 0.15))
+            confidence[key] = float(
+                role_conf * min(1.0, front_conf + 0.5) * min(1.0, margin / 0.15)
+            )
     shoulder_mid = 0.5 * (named["fp1"].root_centre + named["fp4"].root_centre)
     for kind in ("arm", "leg"):
-        for tip_key, joint_key in zip(TIPS[kind], JOINTS[kind]):
+        for tip_key, joint_key in zip(TIPS[kind], JOINTS[kind], strict=True):
             prof = named[tip_key]
             positions[joint_key] = prof.joint
             confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
@@ -200,9 +233,15 @@ def _locate_and_peel(work, graph, alive, candidates, persistence, override, diag
         positions[key] = work[ring[np.argmin(work[ring, 2] + radial)]]
         confidence[key] = confidence[tip_key] * float(np.clip((prof.root_jump - 1.0), 0.0, 1.0))
     legs = named["fp7"], named["fp9"]
-    per = perineum_node(work, distances[legs[0].tip], distances[legs[1].tip],
-                        legs[0].root_distance, legs[1].root_distance, UP,
-                        hips=(legs[0].root_centre, legs[1].root_centre))
+    per = perineum_node(
+        work,
+        distances[legs[0].tip],
+        distances[legs[1].tip],
+        legs[0].root_distance,
+        legs[1].root_distance,
+        UP,
+        hips=(legs[0].root_centre, legs[1].root_centre),
+    )
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
     neck, neck_ring, neck_conf = neck_centre(work, geodesic_distances(graph, head_top))
@@ -218,25 +257,36 @@ def _locate_and_peel(work, graph, alive, candidates, persistence, override, diag
     remaining = alive.copy()
     # upper arms and thighs end at the whole ring where the limb meets the
     # torso (over the shoulder, along the groin), not at one point of it
-    bounds = {part: named[tip].root_ring for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
-              if len(named[tip].root_ring) and not {"fp3", "fp6", "fp11"} & set(override)}
-    peel_parts(graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds)
+    bounds = {
+        part: named[tip].root_ring
+        for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
+        if len(named[tip].root_ring) and not {"fp3", "fp6", "fp11"} & set(override)
+    }
+    peel_parts(
+        graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds
+    )
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
     else:
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
-            work, remaining, positions["fp11"], positions["fp13"])
+            work, remaining, positions["fp11"], positions["fp13"]
+        )
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     # the lower torso ends at the whole waist section, the head at the neck section
-    peel_parts(graph, rings, (9,), labels, remaining,
-               bounds={9: waist_ring} if len(waist_ring) else None)
+    peel_parts(
+        graph, rings, (9,), labels, remaining, bounds={9: waist_ring} if len(waist_ring) else None
+    )
     if "fp13" not in override and len(neck_ring):
         rings["fp13"] = neck_ring
     split_head(graph, rings, np.array([head_top]), labels, remaining)
     labels = fill_unlabelled(work, labels)
     diagnostics["head_top"] = work[head_top].tolist()
-    return labels, positions, {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS}
+    return (
+        labels,
+        positions,
+        {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS},
+    )
 
 
 def _anchor(work, tree, key, xyz, nearest):

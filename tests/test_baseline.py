@@ -43,7 +43,7 @@ def test_kmeans_labels_permute_with_the_points():
     a = KMeansSegmenter(n_clusters=4).fit(points).labels_
     b = KMeansSegmenter(n_clusters=4).fit(points[perm]).labels_
     # same partition (ids may be renamed)
-    pairs = set(zip(a[perm].tolist(), b.tolist()))
+    pairs = set(zip(a[perm].tolist(), b.tolist(), strict=True))
     assert len(pairs) == 4
 
 

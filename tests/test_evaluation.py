@@ -15,9 +15,17 @@ def stick_body(seed=0, n_per_part=150):
     """Eleven labelled blobs roughly where the parts of a standing person are (metres)."""
     rng = np.random.default_rng(seed)
     centres = {
-        1: (0.75, 0, 1.4), 2: (0.45, 0, 1.45), 3: (-0.75, 0, 1.4), 4: (-0.45, 0, 1.45),
-        5: (0.12, 0, 0.25), 6: (0.12, 0, 0.7), 7: (-0.12, 0, 0.25), 8: (-0.12, 0, 0.7),
-        9: (0, 0, 0.95), 10: (0, 0, 1.3), 11: (0, 0, 1.65),
+        1: (0.75, 0, 1.4),
+        2: (0.45, 0, 1.45),
+        3: (-0.75, 0, 1.4),
+        4: (-0.45, 0, 1.45),
+        5: (0.12, 0, 0.25),
+        6: (0.12, 0, 0.7),
+        7: (-0.12, 0, 0.25),
+        8: (-0.12, 0, 0.7),
+        9: (0, 0, 0.95),
+        10: (0, 0, 1.3),
+        11: (0, 0, 1.65),
     }
     pts, labels = [], []
     for pid, c in centres.items():
@@ -34,11 +42,23 @@ def write_dataset(root, n_cases=2, corrupt=True):
         name = f"case_{i:03d}"
         io.write_scan(root / f"{name}.ply", io.Scan(points=points))
         io.write_labelled(root / f"{name}.truth.ply", io.Scan(points=points), labels)
-        io.write_landmarks(root / f"{name}.landmarks.json", {"fp13": np.array([0, 0, 1.5])},
-                           extra={"meta": {"units": "m", "stature_m": 1.75}})
-        cases.append({"name": name, "input": f"{name}.ply", "truth": f"{name}.truth.ply",
-                      "landmarks": f"{name}.landmarks.json", "pose": ["t_pose", "sitting"][i % 2],
-                      "units": "m", "up": "z", "stature_m": 1.75})
+        io.write_landmarks(
+            root / f"{name}.landmarks.json",
+            {"fp13": np.array([0, 0, 1.5])},
+            extra={"meta": {"units": "m", "stature_m": 1.75}},
+        )
+        cases.append(
+            {
+                "name": name,
+                "input": f"{name}.ply",
+                "truth": f"{name}.truth.ply",
+                "landmarks": f"{name}.landmarks.json",
+                "pose": ["t_pose", "sitting"][i % 2],
+                "units": "m",
+                "up": "z",
+                "stature_m": 1.75,
+            }
+        )
     if corrupt:
         (root / "bad.ply").write_bytes(b"ply\nformat binary_little_endian 1.0\nelement vertex 10\n")
         cases.append({"name": "bad", "input": "bad.ply", "truth": "bad.ply", "pose": "squat"})
@@ -137,7 +157,9 @@ def test_unlabelled_prediction_is_refused(tmp_path):
 
 def test_body_height_prefers_metadata():
     points, labels = stick_body()
-    assert body_height(points * 1000, labels, {"stature_m": 1.8, "units": "mm"}) == pytest.approx(1800)
+    assert body_height(points * 1000, labels, {"stature_m": 1.8, "units": "mm"}) == pytest.approx(
+        1800
+    )
     measured = body_height(points, labels, None)
     assert 1.3 < measured < 1.8
 

@@ -18,7 +18,9 @@ def cylinder(radius=0.05, length=1.0, centre=(0.0, 0.0), n_around=40, step=0.008
     z = np.arange(0.0, length, step)
     theta = np.linspace(0, 2 * np.pi, n_around, endpoint=False)
     t, zz = np.meshgrid(theta, z)
-    pts = np.column_stack([centre[0] + radius * np.cos(t.ravel()), centre[1] + radius * np.sin(t.ravel()), zz.ravel()])
+    pts = np.column_stack(
+        [centre[0] + radius * np.cos(t.ravel()), centre[1] + radius * np.sin(t.ravel()), zz.ravel()]
+    )
     return pts + 0.0005 * rng.standard_normal(pts.shape)
 
 
@@ -44,22 +46,53 @@ def test_geodesic_along_a_cylinder_matches_its_length():
     assert euclid <= d[nearest_top] <= 1.1 * euclid
 
 
-def test_touching_cylinders_do_not_leak():
-    """Two parallel tubes in contact (arms against the sides, thighs together)."""
+def sphere(radius, spacing, seed=0):
+    """Fibonacci points on a sphere, about ``spacing`` apart."""
+    n = int(4 * np.pi * radius**2 / spacing**2)
+    i = np.arange(n) + 0.5
+    phi, theta = np.arccos(1 - 2 * i / n), np.pi * (1 + 5**0.5) * i
+    pts = radius * np.column_stack(
+        [np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
+    )
+    return pts + 0.0003 * np.random.default_rng(seed).standard_normal(pts.shape)
+
+
+def test_nested_surfaces_close_together_do_not_leak():
+    """A sleeve over an arm: two closed surfaces 12 mm apart, sampled every 8 mm.
+
+    A kNN graph bridges a gap of 1.5 sample spacings; the tangent test does
+    not. (Closer than about one spacing nothing in the samples tells the two
+    surfaces apart: see notes/segment.md.)
+    """
+    inner, outer = sphere(0.100, 0.008), sphere(0.112, 0.008, seed=1)
+    pts = np.vstack([inner, outer])
+    leaky = geodesic_graph(pts, max_normal_cosine=1.0, max_length_ratio=np.inf)
+    clean = geodesic_graph(pts)
+    assert np.isfinite(geodesic_distances(leaky, 0)[len(inner) :]).all()
+    d = geodesic_distances(clean, 0)
+    assert np.isinf(d[len(inner) :]).all()
+    assert np.isfinite(d[: len(inner)]).mean() > 0.99
+
+
+def test_touching_cylinders_do_not_leak_with_the_crease_cut():
+    """Two tubes side by side (thighs together) meet in a crease; the crease cut parts them.
+
+    Off by default: at the working resolution of a body scan, fingers and wrists
+    read as creases too (see notes/segment.md).
+    """
     a = cylinder(centre=(0.0, 0.0))
     b = cylinder(centre=(0.101, 0.0), seed=1)
     pts = np.vstack([a, b])
-    leaky = geodesic_graph(pts, max_normal_cosine=1.0, max_length_ratio=np.inf, max_variation=1.0)
-    clean = geodesic_graph(pts)
     src = int(np.argmax(a[:, 0] - 10 * np.abs(a[:, 2] - 0.5)))  # on a, facing b, mid-height
-    assert geodesic_distances(leaky, src)[len(a):].min() < 0.01
-    assert np.isinf(geodesic_distances(clean, src)[len(a):]).all()
-    comp = largest_components(clean, min_share=0.0)
-    # the two largest pieces are one tube each; what the contact cut off is small
-    big_a = np.bincount(comp[:len(a)]).argmax()
-    big_b = np.bincount(comp[len(a):]).argmax()
+    plain = geodesic_graph(pts)
+    assert geodesic_distances(plain, src)[len(a) :].min() < 0.05, "the default graph leaks here"
+    creased = geodesic_graph(pts, max_variation=0.025)
+    assert np.isinf(geodesic_distances(creased, src)[len(a) :]).all()
+    comp = largest_components(creased, min_share=0.0)
+    big_a = np.bincount(comp[: len(a)]).argmax()
+    big_b = np.bincount(comp[len(a) :]).argmax()
     assert {big_a, big_b} == {0, 1}
-    assert big_a not in comp[len(a):] and big_b not in comp[:len(a)]
+    assert big_a not in comp[len(a) :] and big_b not in comp[: len(a)]
     assert np.mean(np.isin(comp, (0, 1))) > 0.75
 
 

@@ -12,7 +12,9 @@ def tube_then_ball(step=0.005):
     z = np.arange(0, 0.8, step)
     t, zz = np.meshgrid(theta, z)
     r = np.where(zz < 0.5, 0.03, 0.15)
-    pts = np.column_stack([r.ravel() * np.cos(t.ravel()), r.ravel() * np.sin(t.ravel()), zz.ravel()])
+    pts = np.column_stack(
+        [r.ravel() * np.cos(t.ravel()), r.ravel() * np.sin(t.ravel()), zz.ravel()]
+    )
     return pts
 
 
@@ -24,7 +26,9 @@ def test_rings_of_a_tube_have_its_radius_and_axis():
     assert rings.radii[:20] == pytest.approx(0.03, rel=0.03)
     assert np.allclose(rings.centres[:20, :2], 0.0, atol=1e-9)
     assert rings.counts.sum() == len(pts)
-    assert np.array_equal(rings.members(3), np.flatnonzero((pts[:, 2] >= 0.06) & (pts[:, 2] < 0.08)))
+    assert np.array_equal(
+        rings.members(3), np.flatnonzero((pts[:, 2] >= 0.06) & (pts[:, 2] < 0.08))
+    )
 
 
 def test_unreachable_and_far_points_are_in_no_ring():
@@ -47,7 +51,9 @@ def test_first_jump_finds_where_the_tube_meets_the_drum():
 def test_bend_angle_of_an_elbow():
     straight = np.column_stack([np.arange(10.0), np.zeros(10), np.zeros(10)])
     assert np.nanmax(bend_angles(straight, 2)) == pytest.approx(0.0, abs=1e-9)
-    bent = np.vstack([straight[:5], np.column_stack([np.full(5, 4.0), np.arange(1.0, 6.0), np.zeros(5)])])
+    bent = np.vstack(
+        [straight[:5], np.column_stack([np.full(5, 4.0), np.arange(1.0, 6.0), np.zeros(5)])]
+    )
     angles = bend_angles(bent, 2)
     assert np.nanargmax(angles) == 4
     assert np.degrees(np.nanmax(angles)) == pytest.approx(90.0, abs=1e-6)

@@ -56,7 +56,7 @@ def test_left_right_swap_is_detected(line_body):
 def test_swap_is_an_involution():
     labels = np.arange(12)
     assert np.array_equal(swap_left_right(swap_left_right(labels)), labels)
-    assert swap_left_right(np.array([1, 2, 5, 6]) ).tolist() == [3, 4, 7, 8]
+    assert swap_left_right(np.array([1, 2, 5, 6])).tolist() == [3, 4, 7, 8]
 
 
 def test_missing_part_gets_zero_iou_and_halves_the_neighbour(line_body):
@@ -124,8 +124,7 @@ def test_boundary_distance_on_a_line():
 
 def test_landmark_error_is_relative_to_height():
     pred = {"fp1": np.array([0.0, 0.0, 0.0]), "fp2": np.array([3.0, 4.0, 0.0])}
-    true = {"fp1": np.array([0.0, 0.0, 1.0]), "fp2": np.array([0.0, 0.0, 0.0]),
-            "fp3": np.zeros(3)}
+    true = {"fp1": np.array([0.0, 0.0, 1.0]), "fp2": np.array([0.0, 0.0, 0.0]), "fp3": np.zeros(3)}
     err = landmark_errors(pred, true, height=10.0)
     assert err == {"fp1": pytest.approx(0.1), "fp2": pytest.approx(0.5)}
     with pytest.raises(InputError):

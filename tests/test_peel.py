@@ -1,7 +1,6 @@
 """Geodesic peeling (eq. 14) on a hand-built stick figure with known answers."""
 
 import numpy as np
-import pytest
 from scipy import sparse
 
 from pcseg.peel import anchor_ring, fill_unlabelled, peel
@@ -40,17 +39,27 @@ def stick_figure():
 
     z_sh = 1.40
     # spine from the perineum (z 0.9) up to the top of the head (1.75)
-    chain((0, 0, 0.9), (0, 0, 1.75),
-          lambda p: 9 if p[2] < 1.1 - 1e-9 else (10 if p[2] <= 1.45 + 1e-9 else 11))
+    chain(
+        (0, 0, 0.9),
+        (0, 0, 1.75),
+        lambda p: 9 if p[2] < 1.1 - 1e-9 else (10 if p[2] <= 1.45 + 1e-9 else 11),
+    )
     for sx, lower, upper in ((1, 1, 2), (-1, 3, 4)):
         chain((0, 0, z_sh), (0.2 * sx, 0, z_sh), lambda p: 10)  # shoulder girdle
-        chain((0.2 * sx, 0, z_sh), (0.9 * sx, 0, z_sh),
-              lambda p, lo=lower, up=upper: 10 if abs(p[0]) <= 0.2 + 1e-9 else (
-                  up if abs(p[0]) <= 0.55 + 1e-9 else lo))
+        chain(
+            (0.2 * sx, 0, z_sh),
+            (0.9 * sx, 0, z_sh),
+            lambda p, lo=lower, up=upper: (
+                10 if abs(p[0]) <= 0.2 + 1e-9 else (up if abs(p[0]) <= 0.55 + 1e-9 else lo)
+            ),
+        )
     for sx, lower, thigh in ((1, 5, 6), (-1, 7, 8)):
         chain((0, 0, 0.9), (0.1 * sx, 0, 0.9), lambda p, t=thigh: 9 if abs(p[0]) < 1e-9 else t)
-        chain((0.1 * sx, 0, 0.9), (0.1 * sx, 0, 0.0),
-              lambda p, lo=lower, t=thigh: t if p[2] >= 0.45 - 1e-9 else lo)
+        chain(
+            (0.1 * sx, 0, 0.9),
+            (0.1 * sx, 0, 0.0),
+            lambda p, lo=lower, t=thigh: t if p[2] >= 0.45 - 1e-9 else lo,
+        )
     points = np.array(pts)
     e = np.array(edges)
     w = np.linalg.norm(points[e[:, 0]] - points[e[:, 1]], axis=1)
@@ -58,10 +67,19 @@ def stick_figure():
     graph = graph.maximum(graph.T).tocsr()
     at = lambda xyz: index[tuple(np.round(np.asarray(xyz, float), 4))]  # noqa: E731
     landmarks = {
-        "fp1": (0.9, 0, z_sh), "fp2": (0.55, 0, z_sh), "fp3": (0.2, 0, z_sh),
-        "fp4": (-0.9, 0, z_sh), "fp5": (-0.55, 0, z_sh), "fp6": (-0.2, 0, z_sh),
-        "fp7": (0.1, 0, 0.0), "fp8": (0.1, 0, 0.45), "fp9": (-0.1, 0, 0.0),
-        "fp10": (-0.1, 0, 0.45), "fp11": (0, 0, 0.9), "fp12": (0, 0, 1.1), "fp13": (0, 0, 1.45),
+        "fp1": (0.9, 0, z_sh),
+        "fp2": (0.55, 0, z_sh),
+        "fp3": (0.2, 0, z_sh),
+        "fp4": (-0.9, 0, z_sh),
+        "fp5": (-0.55, 0, z_sh),
+        "fp6": (-0.2, 0, z_sh),
+        "fp7": (0.1, 0, 0.0),
+        "fp8": (0.1, 0, 0.45),
+        "fp9": (-0.1, 0, 0.0),
+        "fp10": (-0.1, 0, 0.45),
+        "fp11": (0, 0, 0.9),
+        "fp12": (0, 0, 1.1),
+        "fp13": (0, 0, 1.45),
     }
     rings = {k: np.array([at(v)]) for k, v in landmarks.items()}
     return points, graph, rings, np.array([at((0, 0, 1.75))]), np.array(expected)
@@ -111,11 +129,13 @@ def test_a_peeled_part_cannot_carry_distances_across():
 def test_anchor_ring_of_an_interior_point_is_the_surrounding_circle():
     theta = np.linspace(0, 2 * np.pi, 64, endpoint=False)
     z = np.repeat(np.arange(-5, 6) * 0.01, 64)
-    circle = np.column_stack([0.05 * np.cos(np.tile(theta, 11)), 0.05 * np.sin(np.tile(theta, 11)), z])
+    circle = np.column_stack(
+        [0.05 * np.cos(np.tile(theta, 11)), 0.05 * np.sin(np.tile(theta, 11)), z]
+    )
     ring = anchor_ring(circle, np.zeros(3))
     # the whole circle through the point, and a thin band around it, nothing far
     assert set(np.flatnonzero(circle[:, 2] == 0.0)) <= set(ring.tolist())
-    assert np.abs(circle[ring, 2]).max() <= 0.05 * np.sqrt((1.25 ** 2) - 1) + 1e-9
+    assert np.abs(circle[ring, 2]).max() <= 0.05 * np.sqrt((1.25**2) - 1) + 1e-9
     on_surface = anchor_ring(circle, circle[5])
     assert on_surface.tolist() == [5]
 
@@ -125,7 +145,17 @@ def test_fill_unlabelled_takes_the_neighbours_label():
     labels = np.array([1, 1, 1, 0, 0, 0, 0, 2, 2, 2])
     filled = fill_unlabelled(points, labels, k=1)
     assert filled.tolist() == [1, 1, 1, 1, 1, 2, 2, 2, 2, 2] or filled.tolist() == [
-        1, 1, 1, 1, 2, 2, 2, 2, 2, 2]
+        1,
+        1,
+        1,
+        1,
+        2,
+        2,
+        2,
+        2,
+        2,
+        2,
+    ]
     assert np.all(filled > 0)
     alive = np.ones(10, bool)
     alive[4] = False

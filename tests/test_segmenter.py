@@ -33,8 +33,14 @@ def test_a_pose_beats_the_kmeans_baseline(a_pose, a_pose_fit):
     from pcseg.baseline import KMeansSegmenter
 
     h = a_pose.meta["stature_m"]
-    s = score_labels(a_pose_fit.labels_, a_pose.labels, a_pose.points, h,
-                     predicted_landmarks=a_pose_fit.landmarks_, true_landmarks=a_pose.landmarks)
+    s = score_labels(
+        a_pose_fit.labels_,
+        a_pose.labels,
+        a_pose.points,
+        h,
+        predicted_landmarks=a_pose_fit.landmarks_,
+        true_landmarks=a_pose.landmarks,
+    )
     km = KMeansSegmenter(random_state=0).fit(a_pose.points)
     s_km = score_labels(km.labels_, a_pose.labels, a_pose.points, h, clusters=True)
     assert s.left_right_correct
@@ -84,8 +90,10 @@ def test_millimetres_give_a_consistent_result(a_pose, a_pose_fit):
     s_mm = score_labels(mm.labels_, a_pose.labels, a_pose.points, h)
     assert s_mm.left_right_correct and s_m.left_right_correct
     assert abs(s_m.accuracy - s_mm.accuracy) < 0.06
-    gaps = [np.linalg.norm(mm.landmarks_[k] / 1000.0 - a_pose_fit.landmarks_[k]) / h
-            for k in LANDMARK_KEYS]
+    gaps = [
+        np.linalg.norm(mm.landmarks_[k] / 1000.0 - a_pose_fit.landmarks_[k]) / h
+        for k in LANDMARK_KEYS
+    ]
     assert np.median(gaps) < 0.03
 
 

@@ -17,7 +17,9 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("method", choices=["kmeans"], help="the baseline method")
     parser.add_argument("input", help="scan file (PLY, PCD, XYZ/PTS/TXT, OBJ, STL, OFF)")
     parser.add_argument("-o", "--output", required=True, help="labelled PLY to write")
-    parser.add_argument("--k", type=int, default=10, help="number of clusters (default 10, as in the paper)")
+    parser.add_argument(
+        "--k", type=int, default=10, help="number of clusters (default 10, as in the paper)"
+    )
     parser.add_argument("--seed", type=int, default=0, help="k-means seed (default 0)")
     parser.add_argument("--force", action="store_true", help="allow overwriting the input file")
 
@@ -31,7 +33,10 @@ def run(args: argparse.Namespace) -> int:
     model = KMeansSegmenter(n_clusters=args.k, random_state=args.seed).fit(scan.points)
     seconds = time.perf_counter() - start
     io.write_labelled(
-        output, scan, model.labels_, label_kind="clusters",
+        output,
+        scan,
+        model.labels_,
+        label_kind="clusters",
         comments=[f"pcseg method kmeans k={args.k} seed={args.seed}"],
     )
     log.info("k-means (K=%d) of %d points in %.2f s -> %s", args.k, scan.n_points, seconds, output)

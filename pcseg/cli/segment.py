@@ -17,10 +17,18 @@ log = logging.getLogger(__name__)
 def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("input", help="scan file (PLY, PCD, XYZ/PTS/TXT, OBJ, STL, OFF)")
     parser.add_argument("-o", "--output", required=True, help="labelled PLY to write")
-    parser.add_argument("--landmarks-out", help="write the 13 landmarks (and HKS candidates) as JSON")
-    parser.add_argument("--landmarks", help="landmarks JSON overriding any subset of the automatic ones")
-    parser.add_argument("--report", help="PNG picture of the result, front and side, with landmarks")
-    parser.add_argument("--units", help="input units: m, cm, mm or metres per unit (default: guess)")
+    parser.add_argument(
+        "--landmarks-out", help="write the 13 landmarks (and HKS candidates) as JSON"
+    )
+    parser.add_argument(
+        "--landmarks", help="landmarks JSON overriding any subset of the automatic ones"
+    )
+    parser.add_argument(
+        "--report", help="PNG picture of the result, front and side, with landmarks"
+    )
+    parser.add_argument(
+        "--units", help="input units: m, cm, mm or metres per unit (default: guess)"
+    )
     parser.add_argument("--up", help="input up axis: x, y, z, -x, -y, -z (default: guess)")
     parser.add_argument("--force", action="store_true", help="allow overwriting the input file")
 
@@ -31,7 +39,9 @@ def _units(value: str | None):
     try:
         scale = float(value)
     except ValueError:
-        raise InputError(f"--units should be m, cm, mm or a number of metres per unit, is {value!r}") from None
+        raise InputError(
+            f"--units should be m, cm, mm or a number of metres per unit, is {value!r}"
+        ) from None
     if not scale > 0:
         raise InputError(f"--units should be positive, is {value}")
     return scale
@@ -48,27 +58,46 @@ def run(args: argparse.Namespace) -> int:
         raise InputError(f"--up should be x, y, z, -x, -y or -z, is {args.up!r}")
     override = io.read_landmarks(args.landmarks) if args.landmarks else None
     scan = io.read(args.input)
-    log.info("read %s: %d points%s", args.input, scan.n_points,
-             f", {len(scan.faces)} faces" if scan.is_mesh else "")
+    log.info(
+        "read %s: %d points%s",
+        args.input,
+        scan.n_points,
+        f", {len(scan.faces)} faces" if scan.is_mesh else "",
+    )
     model = Segmenter(units=_units(args.units), up=args.up, landmarks=override)
     model.fit(scan.points, scan.faces)
     seconds = model.diagnostics_["timings"]["total_s"]
     parts = np.unique(model.labels_[model.labels_ > 0]).size
-    log.info("segmented into %d parts in %.2f s (%d background points)", parts, seconds,
-             int((model.labels_ == 0).sum()))
-    io.write_labelled(args.output, scan, model.labels_, label_kind="parts",
-                      comments=["pcseg method segment"])
+    log.info(
+        "segmented into %d parts in %.2f s (%d background points)",
+        parts,
+        seconds,
+        int((model.labels_ == 0).sum()),
+    )
+    io.write_labelled(
+        args.output, scan, model.labels_, label_kind="parts", comments=["pcseg method segment"]
+    )
     log.info("wrote %s", args.output)
     if args.landmarks_out:
         prepared = model.prepared_
         io.write_landmarks(
-            args.landmarks_out, model.landmarks_, confidence=model.confidence_,
+            args.landmarks_out,
+            model.landmarks_,
+            confidence=model.confidence_,
             extra={
-                "candidates": [{"index": int(i), "xyz": p.tolist()} for i, p in
-                               zip(model.features_.candidate_input_index, model.candidates_)],
-                "meta": {"units": prepared.units, "up": prepared.up_axis,
-                         "scale_m_per_unit": prepared.scale, "seconds": seconds,
-                         "overridden": sorted(override or {})},
+                "candidates": [
+                    {"index": int(i), "xyz": p.tolist()}
+                    for i, p in zip(
+                        model.features_.candidate_input_index, model.candidates_, strict=True
+                    )
+                ],
+                "meta": {
+                    "units": prepared.units,
+                    "up": prepared.up_axis,
+                    "scale_m_per_unit": prepared.scale,
+                    "seconds": seconds,
+                    "overridden": sorted(override or {}),
+                },
             },
         )
         log.info("wrote %s", args.landmarks_out)
@@ -79,7 +108,14 @@ def run(args: argparse.Namespace) -> int:
         lm = model.landmarks_
         body = scan.points[model.labels_ > 0]
         frame = body_view_frame(body, up=up, left=lm["fp3"] - lm["fp6"])
-        segmentation_report(scan.points, model.labels_, lm, frame, args.report,
-                            title=f"pcseg segment: {args.input}", candidates=model.candidates_)
+        segmentation_report(
+            scan.points,
+            model.labels_,
+            lm,
+            frame,
+            args.report,
+            title=f"pcseg segment: {args.input}",
+            candidates=model.candidates_,
+        )
         log.info("wrote %s", args.report)
     return 0
