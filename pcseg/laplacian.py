@@ -9,7 +9,9 @@ paper's ``L`` and ``B`` of eq. 8-9.
 
 Inputs are checked here because robust-laplacian does not: one NaN point
 silently wrecks the spectrum, and duplicate points break the local
-triangulations (measured; see STYLE.md).
+triangulations (measured; see STYLE.md). The points are also centred first:
+robust-laplacian's result depends on where the cloud sits (far from the
+origin its local triangulations degrade), the true operator does not.
 """
 
 from __future__ import annotations
@@ -83,6 +85,10 @@ def laplacian(
     """
     points = _check_points(points, "points")
     n = len(points)
+    # robust-laplacian is not translation-invariant: shifting a unit-sized cloud
+    # by 1 changed hundreds of entries of L and by 5 the masses by up to 79%
+    # (measured); the operator of the centred cloud is the same operator.
+    points = points - points.mean(axis=0)
     if faces is None:
         _, counts = np.unique(points, axis=0, return_counts=True)
         if np.any(counts > 1):

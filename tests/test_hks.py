@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import Phase, given, settings
+from hypothesis import strategies as st
 
 from pcseg.errors import InputError
 from pcseg.hks import diffusion_times, heat_kernel_signature, heat_trace, normalize_hks
@@ -102,3 +104,31 @@ def test_sphere_hks_is_constant():
     t = diffusion_times(b.evals, 4)
     h = normalize_hks(heat_kernel_signature(b.evals, b.evecs, t), b.evals, t, b.area)
     assert np.quantile(np.abs(h - 1.0), 0.9) < 0.05
+
+
+@settings(max_examples=6, deadline=None, phases=[Phase.generate])
+@given(
+    log_scale=st.floats(-3.0, 3.0),
+    angles=st.tuples(*[st.floats(-180.0, 180.0)] * 3),
+    shift=st.tuples(*[st.floats(-1e3, 1e3)] * 3),
+    seed=st.integers(0, 2**16),
+)
+def test_normalised_hks_ignores_rigid_motion_scale_and_order(log_scale, angles, shift, seed):
+    """Property: HKS of the transformed cloud, at the permuted points, is the same field."""
+    from scipy.spatial.transform import Rotation
+
+    pts = ellipsoid_points(900, axes=(0.35, 0.6, 1.0), seed=1)
+    b = SpectralBasis.from_points(pts, n_eigs=25)
+    t = diffusion_times(b.evals, 4)
+    h = normalize_hks(heat_kernel_signature(b.evals, b.evecs, t), b.evals, t, b.area)
+
+    s = 10.0**log_scale
+    rot = Rotation.from_euler("zyx", angles, degrees=True).as_matrix()
+    perm = np.random.default_rng(seed).permutation(len(pts))
+    moved = (pts[perm] @ rot.T) * s + np.asarray(shift) * s
+    b2 = SpectralBasis.from_points(moved, n_eigs=25)
+    assert np.allclose(b2.evals[1:] * s * s, b.evals[1:], rtol=1e-4)
+    t2 = diffusion_times(b2.evals, 4)
+    assert np.allclose(t2, t * s * s, rtol=1e-4)
+    h2 = normalize_hks(heat_kernel_signature(b2.evals, b2.evecs, t2), b2.evals, t2, b2.area)
+    assert np.allclose(h2, h[perm], rtol=1e-3)

@@ -108,3 +108,14 @@ def test_bad_faces_are_refused():
         laplacian(verts, faces + len(verts))
     with pytest.raises(InputError, match="shape"):
         laplacian(verts, faces[:, :2])
+
+
+def test_operator_does_not_depend_on_where_the_cloud_sits():
+    """robust-laplacian alone degrades far from the origin (sphere shifted by 5 radii:
+    eigenvalues off by 8%); the wrapper centres the points, so a shift changes nothing."""
+    pts = sphere_points(1500)
+    L0, M0 = laplacian(pts)
+    for shift in ([5.0, 0.0, 0.0], [1e3, -2e3, 3e3]):
+        L, M = laplacian(pts + np.asarray(shift))
+        assert abs(L - L0).max() < 1e-8 * abs(L0).max()
+        assert np.allclose(M.diagonal(), M0.diagonal(), rtol=1e-8)
