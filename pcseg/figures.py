@@ -141,7 +141,6 @@ def comparison_figure(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_path
 
     n_rows, n_cols = len(rows), len(columns)
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.2 * n_cols, 2.6 * n_rows), squeeze=False)
@@ -172,15 +171,7 @@ def comparison_figure(
             transform=axes[r, 0].transAxes,
             fontsize=9,
         )
-    fig.legend(handles=legend_handles(), loc="lower center", ncol=6, fontsize=7, frameon=False)
-    if title:
-        fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0.03, 0.04, 1, 0.97 if title else 1))
-    path = Path(path)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
-    return path
+    return _finish(fig, path, legend_handles(), 6, title, rect=(0.03, 0.04, 1, 0.97))
 
 
 def segmentation_report(
@@ -215,7 +206,6 @@ def segmentation_report(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .io import atomic_path
     from .parts import LANDMARK_NAMES
 
     fig, axes = plt.subplots(1, 2, figsize=(9, 7))
@@ -246,10 +236,19 @@ def segmentation_report(
                     fontsize=6.5,
                     zorder=6,
                 )
-    fig.legend(handles=legend_handles()[1:], loc="lower center", ncol=4, fontsize=7, frameon=False)
+    return _finish(fig, path, legend_handles()[1:], 4, title, rect=(0, 0.08, 1, 0.96))
+
+
+def _finish(fig, path, handles, ncol: int, title: str | None, rect: tuple) -> Path:
+    """Legend, title and layout, then write the figure as PNG atomically and close it."""
+    import matplotlib.pyplot as plt
+
+    from .io import atomic_path
+
+    fig.legend(handles=handles, loc="lower center", ncol=ncol, fontsize=7, frameon=False)
     if title:
         fig.suptitle(title, fontsize=10)
-    fig.tight_layout(rect=(0, 0.08, 1, 0.96 if title else 1))
+    fig.tight_layout(rect=rect if title else (*rect[:3], 1))
     path = Path(path)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, dpi=110, format="png")

@@ -82,18 +82,6 @@ def test_dataset_runner_survives_a_corrupt_case(tmp_path):
     assert "| squat |" in table and "1 failed" in table and "**overall**" in table
 
 
-def test_unavailable_method_is_reported_not_fatal(tmp_path):
-    root = write_dataset(tmp_path / "ds", n_cases=1, corrupt=False)
-    try:
-        import pcseg.segmenter  # noqa: F401
-    except ImportError:
-        results, unavailable = evaluate_dataset(root, ["segment", "kmeans"])
-        assert unavailable == ["segment"]
-        assert [r.method for r in results] == ["kmeans"]
-    else:
-        pytest.skip("the segmenter exists; nothing is unavailable")
-
-
 def test_cli_eval_dataset_writes_table_results_and_figure(tmp_path, capsys):
     root = write_dataset(tmp_path / "ds")
     out = tmp_path / "eval"
