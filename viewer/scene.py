@@ -74,6 +74,18 @@ class Pane:
         return None if self.scan.labels is None else self.scan.labels[self.finite]
 
     @property
+    def body_points(self) -> np.ndarray:
+        """(m, 3) float: the points that are body (label > 0) when the file says, else all.
+
+        A floor (label 0) is wider than the person is tall; the view axes come
+        from the body alone.
+        """
+        labels = self.labels
+        if labels is not None and self.scan.label_kind != "clusters" and np.any(labels > 0):
+            return self.points[labels > 0]
+        return self.points
+
+    @property
     def own_colors(self) -> np.ndarray | None:
         return None if self.scan.colors is None else self.scan.colors[self.finite]
 
@@ -186,7 +198,7 @@ class ViewerWindow:
         opt.show_coordinate_frame = False
 
         self.scale = max(float(np.linalg.norm(np.ptp(p.points, axis=0))) for p in panes)
-        self.up, self.front = _view_axes(np.concatenate([p.points for p in panes]))
+        self.up, self.front = _view_axes(np.concatenate([p.body_points for p in panes]))
         self.spacing = 1.1 * max(_horizontal_diameter(p.points, self.up) for p in panes)
         right = np.cross(self.up, self.front)
         self._place(right)
@@ -518,16 +530,27 @@ class ViewerWindow:
 
 
 def _view_axes(points: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Up (the guessed up axis) and front (the thinnest other axis) unit vectors."""
+    """Up and front (the thinnest other axis) unit vectors.
+
+    Up is the scan preparation's (which finds and sets aside a floor), or the
+    longest-axis guess when the preparation refuses the cloud.
+    """
+    from pcseg.errors import PcsegError
     from pcseg.frame import guess_up_axis, robust_extent
+    from pcseg.prepare import prepare_scan
 
     axes = {"x": 0, "y": 1, "z": 2}
-    up_i = axes[guess_up_axis(points)]
+    try:
+        up_axis = prepare_scan(points).up_axis
+    except PcsegError:
+        up_axis = guess_up_axis(points)
+    sign = -1.0 if up_axis.startswith("-") else 1.0
+    up_i = axes[up_axis.lstrip("+-")]
     extent = robust_extent(points)
     others = [i for i in range(3) if i != up_i]
     front_i = min(others, key=lambda i: extent[i])
     up, front = np.zeros(3), np.zeros(3)
-    up[up_i] = 1.0
+    up[up_i] = sign
     front[front_i] = 1.0
     return up, front
 
