@@ -301,7 +301,8 @@ def feature_points(
     Returns
     -------
     candidates : (c,) int
-        Point indices, strongest first.
+        Point indices, strongest first; each protrusion is represented by its
+        member of largest HKS (the tip).
     scores : (c,) float
         Strength: the sum over the times where the candidate (or a point it
         absorbed) was in the top l of ``p_t / max p_t``; between 0 and T.
@@ -342,11 +343,17 @@ def feature_points(
         members = [np.array([i]) for i in kept]
     else:
         kept, members = merge_redundant(union, strength[union], graph, merge_radius)
-    candidates = union[kept]
+    # each protrusion is represented by its member of largest HKS (summed over
+    # the times, each time relative to its mean): the tip, where the most heat
+    # stays. The member with the sharpest p_t can be a knuckle or the thumb
+    # (measured on data_synth hands: 11 cm from the fingertip).
+    relative_hks = hks / np.mean(hks, axis=0)
+    candidates = np.empty(len(kept), dtype=np.int64)
     scores = np.empty(len(kept))
     times_found = []
     for c, mem in enumerate(members):
         pts = union[mem]
+        candidates[c] = pts[int(np.argmax(relative_hks[pts].sum(axis=1)))]
         hit = found[pts].any(axis=0)
         times_found.append(np.flatnonzero(hit))
         # strength of the protrusion: best relative p_t at each time it was found
