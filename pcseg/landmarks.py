@@ -59,6 +59,8 @@ JOINT_SHARE = {"arm": 0.58, "leg": 0.665}
 BEND_THRESHOLD = np.radians(30.0)
 
 RING_STEP = 0.02  # metres
+#: geodesic metres between a hand candidate and either foot (two foot lengths).
+FOOT_CLEARANCE = 0.5
 #: shortest tip-to-root length of a limb, metres (a small adult's hand+forearm,
 #: or foot+shank); roots are not searched nearer the tip.
 MIN_ROOT_DISTANCE = {"arm": 0.30, "leg": 0.40}
@@ -422,8 +424,9 @@ def choose_body_tips(
     - the head is the highest candidate found at half the diffusion times or
       more, unless a much thinner one rises above it (a raised hand);
     - the hands are the two candidates farthest from the head (mutually
-      apart), those found at three or more times first: a hand lies beyond
-      its own elbow from the head, whatever it rests on.
+      apart, and at least two foot lengths from either foot), those found at
+      three or more times first: a hand lies beyond its own elbow from the
+      head, whatever it rests on.
 
     Parameters
     ----------
@@ -459,6 +462,8 @@ def choose_body_tips(
         if len(feet) == 2:
             break
     rest = [i for i in range(len(cand)) if i not in feet and apart(i, feet)]
+    # a hand is never a foot's own toe or heel: at least two foot lengths away
+    handy = [i for i in rest if np.min(pair[i, feet]) >= FOOT_CLEARANCE]
     strong = [i for i in rest if persistence[i] >= 0.5] or rest
     if len(feet) < 2 or len(strong) == 0:
         raise ValueError("fewer than five separate tips among the candidates")
@@ -469,7 +474,7 @@ def choose_body_tips(
     from_head = np.where(np.isfinite(pair[head]), pair[head], -1.0)
     hands: list[int] = []
     for threshold in (3.0 / 8.0, 0.0):
-        pool = [i for i in rest if i != head and persistence[i] >= threshold and i not in hands]
+        pool = [i for i in handy if i != head and persistence[i] >= threshold and i not in hands]
         for i in sorted(pool, key=lambda i: -from_head[i]):
             if len(hands) < 2 and apart(i, hands + [head]):
                 hands.append(i)
