@@ -91,7 +91,9 @@ def geodesic_graph(
         An edge is dropped when ``|cos|`` of its angle to the normal at either
         end exceeds this (0.5: the edge leaves the tangent plane by > 30°).
     max_length_ratio : float
-        Edges longer than this times the median nearest-neighbour spacing are dropped.
+        Edges longer than this times the nearest-neighbour spacing of the
+        sparser end are dropped (a local spacing: random samples, unlike a
+        voxel grid, vary too much for one global one).
     max_variation : float
         Points whose neighbourhood is this far from a sheet (see
         :func:`estimate_normals`) sit on the sharp crease where two surfaces
@@ -112,13 +114,13 @@ def geodesic_graph(
     rows = np.repeat(np.arange(n), idx.shape[1])
     cols = idx.ravel()
     lengths = dist.ravel()
-    spacing = float(np.median(dist[:, 0]))
+    nearest = dist[:, 0]  # each point's own spacing (random samples vary a lot)
     edge = points[cols] - points[rows]
     unit = edge / np.maximum(lengths, 1e-12)[:, None]
     cos_a = np.abs(np.einsum("ij,ij->i", unit, normals[rows]))
     cos_b = np.abs(np.einsum("ij,ij->i", unit, normals[cols]))
     keep = (cos_a <= max_normal_cosine) & (cos_b <= max_normal_cosine)
-    keep &= lengths <= max_length_ratio * spacing
+    keep &= lengths <= max_length_ratio * np.maximum(nearest[rows], nearest[cols])
     keep &= lengths > 0
     smooth = variation <= max_variation
     keep &= smooth[rows] & smooth[cols]
