@@ -35,6 +35,7 @@ __all__ = [
     "peel",
     "peel_parts",
     "split_head",
+    "split_torso_by_sections",
     "fill_unlabelled",
     "LIMB_AND_TORSO_ORDER",
 ]
@@ -265,3 +266,40 @@ def fill_unlabelled(
     votes = labels[known][np.atleast_2d(idx.T).T.reshape(int(todo.sum()), k)]
     labels[todo] = [np.bincount(v).argmax() for v in votes]
     return labels
+
+
+def split_torso_by_sections(
+    points: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    waist: np.ndarray,
+    neck: np.ndarray,
+    perineum: np.ndarray,
+    head_top: np.ndarray,
+) -> None:
+    """Cut what remains of the torso at the waist and neck sections, in place.
+
+    The alternative to equation 14 for parts 9-11: SPEC places the waist line
+    and neck points at the centres of the cross-sections where the parts
+    meet, so the cuts are the planes through those centres, normal to the
+    torso axis (perineum to neck) and to the neck axis (neck to head top).
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        Written: 9 below the waist plane, 11 above the neck plane, 10 between.
+    remaining : (w,) bool
+        Nodes to label; emptied.
+    waist, neck, perineum, head_top : (3,) float
+    """
+    axis = neck - perineum
+    axis /= np.linalg.norm(axis)
+    up_neck = head_top - neck
+    up_neck /= np.linalg.norm(up_neck)
+    below = (points - waist) @ axis < 0
+    above = (points - neck) @ up_neck > 0
+    labels[remaining & below] = 9
+    labels[remaining & ~below & above] = 11
+    labels[remaining & ~below & ~above] = 10
+    remaining[:] = False

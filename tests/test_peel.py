@@ -160,3 +160,28 @@ def test_fill_unlabelled_takes_the_neighbours_label():
     alive = np.ones(10, bool)
     alive[4] = False
     assert fill_unlabelled(points, labels, alive=alive, k=1)[4] == 0
+
+
+def test_torso_sections_cut_at_the_waist_and_neck_planes():
+    from pcseg.peel import split_torso_by_sections
+
+    z = np.linspace(0.8, 1.8, 101)
+    points = np.column_stack([np.zeros_like(z), np.zeros_like(z), z])
+    labels = np.zeros(len(z), dtype=np.int64)
+    remaining = np.ones(len(z), dtype=bool)
+    remaining[:5] = False  # already peeled (a thigh, say)
+    labels[:5] = 6
+    split_torso_by_sections(
+        points,
+        labels,
+        remaining,
+        waist=np.array([0, 0, 1.0]),
+        neck=np.array([0, 0, 1.5]),
+        perineum=np.array([0, 0, 0.8]),
+        head_top=np.array([0, 0, 1.8]),
+    )
+    assert not remaining.any()
+    assert np.all(labels[:5] == 6)
+    assert np.all(labels[5:][z[5:] < 1.0] == 9)
+    assert np.all(labels[(z >= 1.0) & (z <= 1.5)] == 10)
+    assert np.all(labels[z > 1.5 + 1e-9] == 11)
