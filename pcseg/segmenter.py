@@ -36,6 +36,9 @@ log = logging.getLogger(__name__)
 
 UP = np.array([0.0, 0.0, 1.0])
 
+#: below this median landmark confidence the result is flagged as doubtful.
+LOW_CONFIDENCE = 0.2
+
 #: landmarks that lie on the surface (the others are joint or section centres).
 SURFACE_LANDMARKS = ("fp1", "fp3", "fp4", "fp6", "fp7", "fp9", "fp11")
 #: the tips: (left key, right key) per limb kind.
@@ -159,6 +162,16 @@ class Segmenter:
             "segment_s": time.perf_counter() - t_features,
             "total_s": time.perf_counter() - start,
         }
+        diagnostics["warnings"] = []
+        median_confidence = float(np.median(list(confidence.values())))
+        if median_confidence < LOW_CONFIDENCE:
+            message = (
+                f"low landmark confidence (median {median_confidence:.2f}): the landmarks and "
+                "parts are probably wrong (is this a person? touching limbs?); look at the "
+                "report, or give the landmarks yourself with --landmarks"
+            )
+            log.warning("%s", message)
+            diagnostics["warnings"].append(message)
         self.prepared_ = prepared
         self.features_ = feats
         self.diagnostics_ = diagnostics

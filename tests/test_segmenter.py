@@ -103,3 +103,17 @@ def test_nan_points_are_background(a_pose):
     fit = Segmenter().fit(pts)
     assert np.all(fit.labels_[::200] == 0)
     assert np.all(fit.labels_[np.all(np.isfinite(pts), axis=1) & (a_pose.labels > 0)] > 0)
+
+
+def test_a_sphere_is_flagged_as_doubtful():
+    """Not a person: the method still labels every point, and says it is unsure."""
+    i = np.arange(3000) + 0.5
+    phi, theta = np.arccos(1 - 2 * i / 3000), np.pi * (1 + 5**0.5) * i
+    ball = np.column_stack([np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)])
+    fit = Segmenter(units="m").fit(ball)
+    assert fit.labels_.shape == (3000,)
+    assert any("low landmark confidence" in w for w in fit.diagnostics_["warnings"])
+
+
+def test_a_clear_case_has_no_warning(a_pose_fit):
+    assert a_pose_fit.diagnostics_["warnings"] == []

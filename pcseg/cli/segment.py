@@ -97,6 +97,7 @@ def run(args: argparse.Namespace) -> int:
                     "scale_m_per_unit": prepared.scale,
                     "seconds": seconds,
                     "overridden": sorted(override or {}),
+                    "warnings": model.diagnostics_["warnings"],
                 },
             },
         )
