@@ -17,14 +17,13 @@ from typing import Callable
 import numpy as np
 
 from . import io
-from .errors import InputError, PcsegError, ReadError
+from .errors import InputError, ReadError
 from .frame import UNIT_SCALES, guess_up_axis, robust_extent
 from .metrics import Scores, score_labels
 from .parts import BACKGROUND
 
 __all__ = [
     "METHODS",
-    "MethodUnavailable",
     "make_method",
     "body_height",
     "score_files",
@@ -40,10 +39,6 @@ log = logging.getLogger(__name__)
 METHODS = ("segment", "kmeans")
 
 
-class MethodUnavailable(PcsegError):
-    """The method is not part of this version of pcseg."""
-
-
 def make_method(name: str, seed: int = 0):
     """Build a fresh estimator for ``name`` (``"segment"`` or ``"kmeans"``)."""
     if name == "kmeans":
@@ -51,10 +46,8 @@ def make_method(name: str, seed: int = 0):
 
         return KMeansSegmenter(n_clusters=10, random_state=seed)
     if name == "segment":
-        try:
-            from .segmenter import Segmenter
-        except ImportError:
-            raise MethodUnavailable("'segment' is not available in this version of pcseg") from None
+        from .segmenter import Segmenter
+
         return Segmenter()
     raise InputError(f"unknown method {name!r}; choose from {', '.join(METHODS)}")
 
@@ -245,8 +238,6 @@ def _run_case(
             )
             output = str(target)
         return CaseResult(name, pose, method_name, seconds, scores=scores, output=output, meta=meta)
-    except MethodUnavailable:
-        raise
     except Exception as exc:  # one broken case is reported, never fatal to the run
         log.warning("%s (%s): %s failed: %s: %s", name, pose, method_name, type(exc).__name__, exc)
         return CaseResult(
@@ -266,7 +257,7 @@ def evaluate_dataset(
     seed: int = 0,
     limit: int | None = None,
     progress: Callable[[int, int, CaseResult], None] | None = None,
-) -> tuple[list[CaseResult], list[str]]:
+) -> list[CaseResult]:
     """Run ``methods`` over every case of a dataset and score them.
 
     Parameters
@@ -274,7 +265,7 @@ def evaluate_dataset(
     dataset : path
         A data_synth folder (with ``index.json``) or the index itself.
     methods : list of str
-        Method names; an unavailable one is reported and skipped.
+        Method names (see :data:`METHODS`).
     out_dir : path, optional
         Where to write each prediction (``OUT/<method>/<case>.ply``).
     seed : int
@@ -287,31 +278,22 @@ def evaluate_dataset(
     Returns
     -------
     results : list of CaseResult
-    unavailable : list of str
-        Methods that are not available in this version.
     """
     root, cases = load_index(dataset)
     if limit is not None:
         cases = cases[:limit]
     out_dir = Path(out_dir) if out_dir is not None else None
-    results: list[CaseResult] = []
-    unavailable: list[str] = []
-    runnable = list(methods)
     for name in methods:
-        try:
-            make_method(name, seed=seed)
-        except MethodUnavailable as exc:
-            log.warning("%s", exc)
-            unavailable.append(name)
-            runnable.remove(name)
-    total = len(cases) * len(runnable)
+        make_method(name, seed=seed)  # an unknown name fails before any work
+    results: list[CaseResult] = []
+    total = len(cases) * len(methods)
     for entry in cases:
-        for method_name in runnable:
+        for method_name in methods:
             result = _run_case(root, entry, method_name, out_dir, seed)
             results.append(result)
             if progress is not None:
                 progress(len(results), total, result)
-    return results, unavailable
+    return results
 
 
 def summarise(results: list[CaseResult]) -> dict:

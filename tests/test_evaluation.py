@@ -68,7 +68,7 @@ def write_dataset(root, n_cases=2, corrupt=True):
 
 def test_dataset_runner_survives_a_corrupt_case(tmp_path):
     root = write_dataset(tmp_path / "ds")
-    results, unavailable = evaluate_dataset(root, ["kmeans"], tmp_path / "out")
+    results = evaluate_dataset(root, ["kmeans"], tmp_path / "out")
     assert len(results) == 3
     good = [r for r in results if r.error is None]
     bad = [r for r in results if r.error is not None]

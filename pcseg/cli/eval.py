@@ -122,13 +122,11 @@ def _run_dataset(args: argparse.Namespace) -> int:
     out = Path(args.out) if args.out else Path(args.dataset) / "eval"
     load_index(args.dataset)  # fail early on a bad dataset, before creating anything
     out.mkdir(parents=True, exist_ok=True)
-    results, unavailable = evaluate_dataset(
+    results = evaluate_dataset(
         args.dataset, methods, out, seed=args.seed, limit=args.limit, progress=_progress
     )
     summary = summarise(results)
     table = markdown_table(summary)
-    if unavailable:
-        table += "\n" + "".join(f"- {m}: not available in this version\n" for m in unavailable)
     failures = [r for r in results if r.error]
     if failures:
         table += "\nFailed cases:\n" + "".join(
@@ -136,7 +134,7 @@ def _run_dataset(args: argparse.Namespace) -> int:
         )
     io.write_json(
         out / "results.json",
-        {"summary": summary, "unavailable": unavailable, "cases": [r.to_dict() for r in results]},
+        {"summary": summary, "cases": [r.to_dict() for r in results]},
     )
     with io.atomic_path(out / "table.md") as tmp:
         tmp.write_text(table, encoding="utf-8")
