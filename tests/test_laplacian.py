@@ -4,21 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapes import sphere_points
 
 from pcseg.errors import InputError
 from pcseg.laplacian import laplacian
-
-
-def sphere_points(n: int, radius: float = 1.0, seed: int = 0) -> np.ndarray:
-    """Fibonacci-sphere points (even spacing), slightly jittered, shuffled."""
-    rng = np.random.default_rng(seed)
-    i = np.arange(n) + 0.5
-    phi = np.arccos(1 - 2 * i / n)
-    theta = np.pi * (1 + 5**0.5) * i
-    p = np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
-    p += rng.normal(0, 0.1 / np.sqrt(n), p.shape)
-    p /= np.linalg.norm(p, axis=1, keepdims=True)
-    return radius * p[rng.permutation(n)]
 
 
 def uv_sphere_mesh(n_lat: int = 24, n_lon: int = 48) -> tuple[np.ndarray, np.ndarray]:

@@ -4,48 +4,12 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapes import capsule_surface
 
 from pcseg.errors import InputError
 from pcseg.prepare import prepare_scan, voxel_representatives, voxel_size_for_count
 
 # (a, b, radius) capsules of a stick person, metres, +z up, T-pose
-SEGMENTS = [
-    ((0, 0, 0.95), (0, 0, 1.45), 0.15),
-    ((0, 0, 1.55), (0, 0, 1.65), 0.10),
-    ((0, 0, 1.45), (0, 0, 1.55), 0.05),
-    ((-0.1, 0, 0.9), (-0.12, 0, 0.08), 0.07),
-    ((0.1, 0, 0.9), (0.12, 0, 0.08), 0.07),
-    ((-0.18, 0, 1.4), (-0.75, 0, 1.4), 0.045),
-    ((0.18, 0, 1.4), (0.75, 0, 1.4), 0.045),
-]
-
-
-def capsule_surface(n: int, segments=SEGMENTS, seed: int = 0) -> np.ndarray:
-    """Points on the outer surface of a union of capsules (a stick person), shuffled."""
-    rng = np.random.default_rng(seed)
-    segs = [(np.array(a, float), np.array(b, float), r) for a, b, r in segments]
-    area = np.array([2 * np.pi * r * np.linalg.norm(b - a) + 4 * np.pi * r * r for a, b, r in segs])
-    counts = rng.multinomial(3 * n, area / area.sum())
-    out = []
-    for (a, b, r), c in zip(segs, counts, strict=True):
-        ax = (b - a) / np.linalg.norm(b - a)
-        d = rng.normal(size=(c, 3))
-        d /= np.linalg.norm(d, axis=1, keepdims=True)
-        s = rng.uniform(0, 1, c)
-        cap = rng.uniform(0, 1, c) < 4 * r / (4 * r + 2 * np.linalg.norm(b - a))
-        radial = d - (d @ ax)[:, None] * ax
-        radial /= np.linalg.norm(radial, axis=1, keepdims=True)
-        p = a + s[:, None] * (b - a) + r * radial
-        end = np.where((d @ ax)[:, None] > 0, b, a)
-        p[cap] = (end + r * d)[cap]
-        out.append(p)
-    pts = np.concatenate(out)
-    keep = np.ones(len(pts), dtype=bool)
-    for a, b, r in segs:  # drop points inside another capsule
-        t = np.clip((pts - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
-        keep &= np.linalg.norm(pts - (a + t[:, None] * (b - a)), axis=1) >= r * (1 - 1e-9)
-    pts = pts[keep]
-    return pts[rng.permutation(len(pts))[:n]]
 
 
 @pytest.fixture(scope="module")

@@ -4,21 +4,11 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from shapes import sphere_points
 
 from pcseg.errors import InputError
 from pcseg.laplacian import laplacian
 from pcseg.spectral import SpectralBasis, eigenpairs
-
-
-def sphere_points(n: int, radius: float = 1.0, seed: int = 0, centre=(0.0, 0.0, 0.0)) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    i = np.arange(n) + 0.5
-    phi = np.arccos(1 - 2 * i / n)
-    theta = np.pi * (1 + 5**0.5) * i
-    p = np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
-    p += rng.normal(0, 0.1 / np.sqrt(n), p.shape)
-    p /= np.linalg.norm(p, axis=1, keepdims=True)
-    return radius * p[rng.permutation(n)] + np.asarray(centre)
 
 
 def test_sphere_spectrum_matches_theory():
