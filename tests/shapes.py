@@ -42,12 +42,39 @@ def capsule_surface(n: int, segments=SEGMENTS, seed: int = 0) -> np.ndarray:
     return pts[rng.permutation(len(pts))[:n]]
 
 
-def sphere_points(n: int, radius: float = 1.0, seed: int = 0, centre=(0.0, 0.0, 0.0)) -> np.ndarray:
+def sphere_points(
+    n: int, radius: float = 1.0, seed: int = 0, centre=(0.0, 0.0, 0.0), noise: float = 0.1
+) -> np.ndarray:
     rng = np.random.default_rng(seed)
     i = np.arange(n) + 0.5
     phi = np.arccos(1 - 2 * i / n)
     theta = np.pi * (1 + 5**0.5) * i
     p = np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
-    p += rng.normal(0, 0.1 / np.sqrt(n), p.shape)
+    p += rng.normal(0, noise / np.sqrt(n), p.shape)
     p /= np.linalg.norm(p, axis=1, keepdims=True)
     return radius * p[rng.permutation(n)] + np.asarray(centre)
+
+
+def uv_sphere_mesh(n_lat: int = 24, n_lon: int = 48) -> tuple[np.ndarray, np.ndarray]:
+    """A closed UV sphere: poles plus rings, triangulated."""
+    lat = np.linspace(0, np.pi, n_lat + 1)[1:-1]
+    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
+    ring = np.stack(
+        [
+            np.outer(np.sin(lat), np.cos(lon)),
+            np.outer(np.sin(lat), np.sin(lon)),
+            np.outer(np.cos(lat), np.ones(n_lon)),
+        ],
+        axis=-1,
+    ).reshape(-1, 3)
+    verts = np.vstack([[0, 0, 1], ring, [0, 0, -1]])
+    faces = []
+    idx = lambda r, c: 1 + r * n_lon + (c % n_lon)  # noqa: E731
+    for c in range(n_lon):
+        faces.append([0, idx(0, c), idx(0, c + 1)])
+        faces.append([len(verts) - 1, idx(n_lat - 2, c + 1), idx(n_lat - 2, c)])
+    for r in range(n_lat - 2):
+        for c in range(n_lon):
+            faces.append([idx(r, c), idx(r + 1, c), idx(r + 1, c + 1)])
+            faces.append([idx(r, c), idx(r + 1, c + 1), idx(r, c + 1)])
+    return verts, np.array(faces)

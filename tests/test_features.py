@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy import sparse
 from scipy.spatial.transform import Rotation
-from shapes import SEGMENTS, capsule_surface
+from shapes import SEGMENTS, capsule_surface, uv_sphere_mesh
 
 from pcseg.errors import InputError
 from pcseg.features import (
@@ -265,31 +265,9 @@ def test_reposing_a_synthetic_person_keeps_the_extremities_hks_rank():
 
 def test_a_small_mesh_uses_the_mesh_laplacian():
     """An elongated ellipsoid mesh: the two sharp ends are the two strongest candidates."""
-    n_lat, n_lon = 40, 60
-    lat = np.linspace(0, np.pi, n_lat + 1)[1:-1]
-    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
-    ring = np.stack(
-        [
-            np.outer(np.sin(lat), np.cos(lon)),
-            np.outer(np.sin(lat), np.sin(lon)),
-            np.outer(np.cos(lat), np.ones(n_lon)),
-        ],
-        axis=-1,
-    ).reshape(-1, 3)
-    verts = np.vstack([[0, 0, 1], ring, [0, 0, -1]]) * [0.15, 0.1, 0.85] + [0, 0, 0.85]
-    idx = lambda r, c: 1 + r * n_lon + (c % n_lon)  # noqa: E731
-    faces = [[0, idx(0, c), idx(0, c + 1)] for c in range(n_lon)]
-    faces += [[len(verts) - 1, idx(n_lat - 2, c + 1), idx(n_lat - 2, c)] for c in range(n_lon)]
-    faces += [
-        f
-        for r in range(n_lat - 2)
-        for c in range(n_lon)
-        for f in (
-            [idx(r, c), idx(r + 1, c), idx(r + 1, c + 1)],
-            [idx(r, c), idx(r + 1, c + 1), idx(r, c + 1)],
-        )
-    ]
-    res = detect_features(verts, np.array(faces), n_eigs=40)
+    verts, faces = uv_sphere_mesh(40, 60)
+    verts = verts * [0.15, 0.1, 0.85] + [0, 0, 0.85]
+    res = detect_features(verts, faces, n_eigs=40)
     assert res.prepared.diagnostics["working"] == "mesh_vertices"
     assert res.prepared.working_faces is not None
     ends = np.sort(verts[res.candidate_input_index[:2], 2])

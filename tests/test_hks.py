@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import Phase, given, settings
 from hypothesis import strategies as st
+from shapes import sphere_points
 
 from pcseg.errors import InputError
 from pcseg.hks import diffusion_times, heat_kernel_signature, heat_trace, normalize_hks
@@ -13,14 +14,7 @@ from pcseg.spectral import SpectralBasis
 
 
 def ellipsoid_points(n: int, axes=(0.3, 0.5, 1.0), seed: int = 0) -> np.ndarray:
-    rng = np.random.default_rng(seed)
-    i = np.arange(n) + 0.5
-    phi = np.arccos(1 - 2 * i / n)
-    theta = np.pi * (1 + 5**0.5) * i
-    p = np.c_[np.cos(theta) * np.sin(phi), np.sin(theta) * np.sin(phi), np.cos(phi)]
-    p += rng.normal(0, 0.05 / np.sqrt(n), p.shape)
-    p /= np.linalg.norm(p, axis=1, keepdims=True)
-    return p[rng.permutation(n)] * np.asarray(axes)
+    return sphere_points(n, seed=seed, noise=0.05) * np.asarray(axes)
 
 
 @pytest.fixture(scope="module")

@@ -4,35 +4,10 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from shapes import sphere_points
+from shapes import sphere_points, uv_sphere_mesh
 
 from pcseg.errors import InputError
 from pcseg.laplacian import laplacian
-
-
-def uv_sphere_mesh(n_lat: int = 24, n_lon: int = 48) -> tuple[np.ndarray, np.ndarray]:
-    """A closed UV sphere: poles plus rings, triangulated."""
-    lat = np.linspace(0, np.pi, n_lat + 1)[1:-1]
-    lon = np.linspace(0, 2 * np.pi, n_lon, endpoint=False)
-    ring = np.stack(
-        [
-            np.outer(np.sin(lat), np.cos(lon)),
-            np.outer(np.sin(lat), np.sin(lon)),
-            np.outer(np.cos(lat), np.ones(n_lon)),
-        ],
-        axis=-1,
-    ).reshape(-1, 3)
-    verts = np.vstack([[0, 0, 1], ring, [0, 0, -1]])
-    faces = []
-    idx = lambda r, c: 1 + r * n_lon + (c % n_lon)  # noqa: E731
-    for c in range(n_lon):
-        faces.append([0, idx(0, c), idx(0, c + 1)])
-        faces.append([len(verts) - 1, idx(n_lat - 2, c + 1), idx(n_lat - 2, c)])
-    for r in range(n_lat - 2):
-        for c in range(n_lon):
-            faces.append([idx(r, c), idx(r + 1, c), idx(r + 1, c + 1)])
-            faces.append([idx(r, c), idx(r + 1, c + 1), idx(r, c + 1)])
-    return verts, np.array(faces)
 
 
 def _check_operator(L, M, n):

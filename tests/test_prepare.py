@@ -103,7 +103,7 @@ def test_overrides_and_bad_options(body):
 
 
 def test_small_mesh_keeps_its_faces():
-    from test_laplacian import uv_sphere_mesh
+    from shapes import uv_sphere_mesh
 
     verts, faces = uv_sphere_mesh(30, 60)
     verts = verts * np.array([0.3, 0.2, 0.9]) + [0, 0, 0.9]

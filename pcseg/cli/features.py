@@ -16,6 +16,7 @@ from .. import io
 from ..features import DEFAULT_MERGE_RADIUS, detect_features
 from ..prepare import DEFAULT_TARGET_POINTS
 from ..spectral import DEFAULT_N_EIGS
+from ._frame import add_frame_args, units_value
 
 log = logging.getLogger(__name__)
 
@@ -26,10 +27,7 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--figure", help="also draw the paper's Figures 2, 3, 5 for this scan (PNG)"
     )
-    parser.add_argument(
-        "--units", help="input units: m, cm, mm or metres per unit (default: guess)"
-    )
-    parser.add_argument("--up", help="up axis: x, y, z, -x, -y, -z (default: guess)")
+    add_frame_args(parser)
     parser.add_argument("-k", type=int, default=5, help="neighbours of DHKS, eq. 12 (default 5)")
     parser.add_argument(
         "-l", type=int, default=50, help="points kept per diffusion time (default 50)"
@@ -56,15 +54,6 @@ def add_args(parser: argparse.ArgumentParser) -> None:
         help=f"redundancy merge radius in sqrt(surface area) (default {DEFAULT_MERGE_RADIUS})",
     )
     parser.add_argument("--force", action="store_true", help="allow overwriting an input file")
-
-
-def _units(text: str | None):
-    if text is None:
-        return None
-    try:
-        return float(text)
-    except ValueError:
-        return text
 
 
 def result_payload(result, points, source: str | None = None) -> dict:
@@ -111,7 +100,7 @@ def run(args: argparse.Namespace) -> int:
     result = detect_features(
         scan.points,
         scan.faces,
-        units=_units(args.units),
+        units=units_value(args.units),
         up=args.up,
         k=args.k,
         l=args.l,

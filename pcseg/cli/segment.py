@@ -10,6 +10,7 @@ import numpy as np
 from .. import io
 from ..errors import InputError
 from ..segmenter import Segmenter
+from ._frame import add_frame_args, units_value
 
 log = logging.getLogger(__name__)
 
@@ -26,25 +27,8 @@ def add_args(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--report", help="PNG picture of the result, front and side, with landmarks"
     )
-    parser.add_argument(
-        "--units", help="input units: m, cm, mm or metres per unit (default: guess)"
-    )
-    parser.add_argument("--up", help="input up axis: x, y, z, -x, -y, -z (default: guess)")
+    add_frame_args(parser)
     parser.add_argument("--force", action="store_true", help="allow overwriting the input file")
-
-
-def _units(value: str | None):
-    if value is None or value in ("m", "cm", "mm"):
-        return value
-    try:
-        scale = float(value)
-    except ValueError:
-        raise InputError(
-            f"--units should be m, cm, mm or a number of metres per unit, is {value!r}"
-        ) from None
-    if not scale > 0:
-        raise InputError(f"--units should be positive, is {value}")
-    return scale
 
 
 def run(args: argparse.Namespace) -> int:
@@ -54,8 +38,6 @@ def run(args: argparse.Namespace) -> int:
         io.check_output_path(out, inputs, force=args.force)
     if len(set(map(str, outputs))) != len(outputs):
         raise InputError("-o, --landmarks-out and --report must be different files")
-    if args.up is not None and args.up.lstrip("+-").lower() not in ("x", "y", "z"):
-        raise InputError(f"--up should be x, y, z, -x, -y or -z, is {args.up!r}")
     override = io.read_landmarks(args.landmarks) if args.landmarks else None
     scan = io.read(args.input)
     log.info(
@@ -64,7 +46,7 @@ def run(args: argparse.Namespace) -> int:
         scan.n_points,
         f", {len(scan.faces)} faces" if scan.is_mesh else "",
     )
-    model = Segmenter(units=_units(args.units), up=args.up, landmarks=override)
+    model = Segmenter(units=units_value(args.units), up=args.up, landmarks=override)
     model.fit(scan.points, scan.faces)
     seconds = model.diagnostics_["timings"]["total_s"]
     parts = np.unique(model.labels_[model.labels_ > 0]).size
