@@ -10,6 +10,7 @@ and a forefoot pointing forward, the head a jaw and a nose on its front.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import cached_property
 
 import numpy as np
 
@@ -18,7 +19,7 @@ from .poses import PoseSpec, to_body
 from .sdf import Ellipsoid, Primitive, RoundCone, smooth_min
 from .skeleton import SIDES, Skeleton, build_trunk, place_arm, unit
 
-__all__ = ["Body", "Segment", "build_body", "SEGMENTS"]
+__all__ = ["Body", "Segment", "build_body", "waist_axis", "SEGMENTS"]
 
 #: segment names in the order they are joined, with their blend widths
 #: (fraction of stature) towards the body built so far.
@@ -140,10 +141,47 @@ class Body:
             out = np.minimum(out, smooth_min(parent, values[:, col], self.joins[name]))
         return out
 
+    @cached_property
+    def natural_waist(self) -> np.ndarray:
+        """Centre of the torso's narrowest cross-section: SPEC's waist line point, (3,) float.
+
+        SPEC puts the waist line at the narrowest girth between the top of the
+        pelvis and the lowest rib. Sections of the torso segment alone (no arm
+        pressed to it) normal to the waist axis are sampled from 3% of stature
+        below the waist joint to 7% above it; the torso narrows into a broad
+        plateau there, so the waist is the middle of the sections within 2% of
+        the smallest area, not the noisy minimum itself.
+        """
+        sk = self.skeleton
+        h = sk.stature
+        axis = waist_axis(sk)
+        u = unit(np.cross(axis, [1.0, 0.0, 0.0] if abs(axis[0]) < 0.9 else [0.0, 1.0, 0.0]))
+        v = np.cross(axis, u)
+        cell = 0.004 * h
+        grid = np.arange(-0.2 * h, 0.2 * h, cell)
+        gu, gv = (g.ravel() for g in np.meshgrid(grid, grid))
+        plane = gu[:, None] * u + gv[:, None] * v
+        offsets = np.arange(-0.03, 0.0701, 0.005) * h
+        areas, centres = [], []
+        for offset in offsets:
+            points = sk.joints["waist"] + offset * axis + plane
+            inside = self.segments["torso"].sdf(points) < 0.0
+            areas.append(int(inside.sum()))
+            centres.append(points[inside].mean(axis=0) if inside.any() else points.mean(axis=0))
+        areas = np.asarray(areas)
+        narrow = np.flatnonzero(areas <= 1.02 * areas.min())
+        middle = narrow[np.argmin(np.abs(offsets[narrow] - offsets[narrow].mean()))]
+        return np.asarray(centres[middle], dtype=np.float64)
+
     def bounds(self) -> tuple[np.ndarray, np.ndarray]:
         """Axis-aligned box ``(lo, hi)`` around every primitive, each (3,) float."""
         boxes = [seg.bounds() for seg in self.segments.values()]
         return np.min([b[0] for b in boxes], axis=0), np.max([b[1] for b in boxes], axis=0)
+
+
+def waist_axis(sk: Skeleton) -> np.ndarray:
+    """Normal of the waist plane (between the pelvis' and the thorax's up), (3,) float."""
+    return unit(sk.dirs["pelvis_up"] + sk.dirs["thorax_up"])
 
 
 def _frame(x: np.ndarray, y: np.ndarray) -> np.ndarray:

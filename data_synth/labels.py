@@ -5,8 +5,9 @@ head, one arm, one leg): in a concave blend that is the crease, so the
 thigh/lower-torso boundary follows the groin crease and the gluteal fold and
 the upper-arm/torso boundary runs from the armpit over the shoulder where the
 deltoid meets the torso. Within a limb the nearest bone decides, so the
-boundary passes through the elbow or knee; the torso splits at the waist
-plane; the head keeps the neck above the plane at the base of the neck.
+boundary passes through the elbow or knee; the torso splits at the plane
+through its narrowest section (the natural waist); the head keeps the neck
+above the plane at the base of the neck.
 """
 
 from __future__ import annotations
@@ -15,7 +16,7 @@ import numpy as np
 
 from pcseg.parts import PART_IDS
 
-from .body import HAND_REACH, SEGMENTS, Body
+from .body import HAND_REACH, SEGMENTS, Body, waist_axis
 from .skeleton import unit
 
 __all__ = ["label_points", "segment_distance"]
@@ -94,8 +95,7 @@ def label_points(body: Body, points: np.ndarray) -> np.ndarray:
     neck_r = 0.033 * h * body.shape.girth**0.5
     head = above & ((region == 1) | ((region == 0) & (radial < 1.3 * neck_r)))
     torso = ((region == 0) | (region == 1)) & ~head
-    waist_normal = unit(dirs["pelvis_up"] + dirs["thorax_up"])
-    upper = (points - j["waist"]) @ waist_normal > 0.0
+    upper = (points - body.natural_waist) @ waist_axis(sk) > 0.0
     labels[head] = PART_IDS["head"]
     labels[torso & upper] = PART_IDS["upper_torso"]
     labels[torso & ~upper] = PART_IDS["lower_torso"]

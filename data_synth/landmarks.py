@@ -8,8 +8,9 @@
   the shoulder (midpoints of mesh edges joining the two parts), on the surface;
 - perineum (fp11): the lower-torso vertex between the legs farthest along the
   legs' mean direction (tilted towards the pelvis' down), on the surface;
-- waist line (fp12): the waist joint, the centre of the torso's cross-section
-  at the natural waist, on the plane where part 9 meets part 10;
+- waist line (fp12): the centre of the torso's narrowest cross-section (the
+  natural waist, :attr:`Body.natural_waist`), on the plane where part 9 meets
+  part 10;
 - neck (fp13): the centre of the neck's cross-section at its base, on the
   plane where part 10 meets part 11.
 """
@@ -110,7 +111,7 @@ def compute_landmarks(
         out["fp11"] = cand[np.argmax(cand @ down)]
     else:
         out["fp11"] = _nearest(vertices, j["pelvis"] + down * 0.06 * h)
-    out["fp12"] = j["waist"].copy()
+    out["fp12"] = body.natural_waist.copy()
     out["fp13"] = j["neck_base"].copy()
     return {f"fp{i}": np.asarray(out[f"fp{i}"], dtype=np.float64) for i in range(1, 14)}
 

@@ -326,8 +326,10 @@ def perineum_node(
 def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Centre of the cross-section at the base of the neck, from the head's rings.
 
-    Down from the top of the head the rings narrow to the neck and widen
-    sharply at the shoulders; the neck base is the last ring before that.
+    Down from the top of the head the rings narrow to the neck and widen at
+    the shoulders; the neck base is the ring where they start spreading (the
+    radius growing by 0.3 per unit distance, as for a limb root), or the last
+    ring before they are 1.5 times as wide as the neck, whichever comes first.
 
     Returns
     -------
@@ -343,7 +345,12 @@ def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.
     jump = first_jump(radii, narrow + 1, 1.5, sustain=2)
     if jump is None:
         jump = min(narrow + 3, len(radii) - 1)
+    # the base is where the rings start spreading onto the shoulders, which
+    # shows before they are half as wide again as the neck
     base = max(jump - 1, narrow)
+    onset = spreading_onset(radii, RING_STEP, narrow + 1)
+    if onset is not None:
+        base = max(min(onset, base), narrow)
     ratio = radii[jump] / radii[narrow] if radii[narrow] > 0 else np.nan
     confidence = float(np.clip(ratio - 1.0, 0.0, 1.0)) if np.isfinite(ratio) else 0.0
     return _ring_centre(rings, base), rings.members(base), confidence
@@ -402,6 +409,7 @@ def waist_centre(
     if best is None:
         return perineum + 0.37 * (neck - perineum), np.empty(0, dtype=np.int64), 0.0
     r = np.asarray(radii)
+
     confidence = float(np.clip((np.nanmax(r) / best_r - 1.0) / 0.2, 0.0, 1.0))
     return best, best_ring, confidence
 

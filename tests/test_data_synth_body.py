@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from data_synth.anthropometry import BodyShape
-from data_synth.body import HAND_REACH, SEGMENTS, build_body
+from data_synth.body import HAND_REACH, SEGMENTS, build_body, waist_axis
 from data_synth.poses import POSES, pose_spec
 
 
@@ -72,3 +72,31 @@ def test_hands_feet_and_face_have_front_back_cues(t_pose):
     nose = head + sk.dirs["head_forward"] * 0.06 * h - sk.dirs["neck_up"] * 0.008 * h
     occiput = head - sk.dirs["head_forward"] * 0.06 * h - sk.dirs["neck_up"] * 0.008 * h
     assert t_pose.sdf(nose[None])[0] < 0 < t_pose.sdf(occiput[None])[0]
+
+
+@pytest.mark.parametrize("sex, girth", [("female", 0.85), ("male", 1.0), ("male", 1.4)])
+def test_natural_waist_is_the_narrowest_torso_section(sex, girth):
+    body = build_body(
+        BodyShape(stature_m=1.7, sex=sex, girth=girth), pose_spec("a_pose", np.random.default_rng(1))
+    )
+    h = body.shape.stature_m
+    axis = waist_axis(body.skeleton)
+    waist = body.natural_waist
+    assert body.sdf(waist[None])[0] < -0.03 * h  # a section centre, deep inside
+
+    def section_area(centre):
+        u = np.cross(axis, [1.0, 0.0, 0.0])
+        u /= np.linalg.norm(u)
+        v = np.cross(axis, u)
+        g = np.arange(-0.2 * h, 0.2 * h, 0.005 * h)
+        gu, gv = (x.ravel() for x in np.meshgrid(g, g))
+        pts = centre + gu[:, None] * u + gv[:, None] * v
+        return int((body.segments["torso"].sdf(pts) < 0).sum())
+
+    here = section_area(waist)
+    # the hips below and the chest above are wider
+    for offset in (-0.06, 0.10):
+        assert section_area(waist + offset * h * axis) > 1.05 * here, offset
+    # between the pelvis and the ribs, not at either end of the searched band
+    rise = (waist - body.skeleton.joints["waist"]) @ axis / h
+    assert -0.03 < rise < 0.07

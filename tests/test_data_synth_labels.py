@@ -73,7 +73,7 @@ def test_leg_and_torso_parts_split_at_knee_groin_and_waist(t_pose):
     waist = boundary_midpoints(
         verts, faces, labels, PART_IDS["lower_torso"], PART_IDS["upper_torso"]
     )
-    assert np.abs(waist[:, 2] - j["waist"][2]).max() < 0.01 * h
+    assert np.abs(waist[:, 2] - body.natural_waist[2]).max() < 0.01 * h
     neck = boundary_midpoints(verts, faces, labels, PART_IDS["upper_torso"], PART_IDS["head"])
     assert np.abs(neck[:, 2] - j["neck_base"][2]).max() < 0.012 * h
     assert verts[labels == PART_IDS["head"], 2].min() > j["neck_base"][2] - 0.01 * h
