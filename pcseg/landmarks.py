@@ -69,6 +69,8 @@ MAX_LIMB_LENGTH = {"arm": 1.1, "leg": 1.4}
 #: meets the torso in a tilted ring (armpit first), a leg at the crotch only
 #: after the outer hip has started to spread, so nothing is taken back there.
 ROOT_BACKOFF = {"arm": 1.0, "leg": 0.0}
+#: limb radii past the spreading onset where the part ends (its bound ring).
+BOUND_EXTEND = {"arm": -1.0, "leg": 0.7}
 
 
 @dataclass
@@ -81,6 +83,8 @@ class LimbProfile:
         Node of the tip.
     root_ring : (r,) int
         Nodes of the last limb ring before the torso.
+    bound_ring : (r,) int
+        Nodes of the ring where the limb's top part (upper arm, thigh) ends.
     root_distance : float
         Geodesic distance from the tip to the root ring, metres.
     root_centre : (3,) float
@@ -96,6 +100,7 @@ class LimbProfile:
 
     tip: int
     root_ring: np.ndarray
+    bound_ring: np.ndarray
     root_distance: float
     root_centre: np.ndarray
     joint: np.ndarray
@@ -190,6 +195,8 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
     # the spreading shows about one limb radius past the junction
     back = int(round(ROOT_BACKOFF[kind] * limb_radius / RING_STEP))
     root = int(np.clip(onset - back, 1, len(rings.radii) - 1))
+    extend = int(round(BOUND_EXTEND[kind] * limb_radius / RING_STEP))
+    bound = int(np.clip(onset + extend, 1, len(rings.radii) - 1))
     far = min(onset + 5, len(rings.radii) - 1)
     root_jump = float(rings.radii[far] / limb_radius) if limb_radius > 0 else 1.0
     root_distance = float(rings.distance[root])
@@ -208,6 +215,7 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
     return LimbProfile(
         tip=int(tip),
         root_ring=rings.members(root),
+        bound_ring=rings.members(bound),
         root_distance=root_distance,
         root_centre=_ring_centre(rings, root),
         joint=joint,

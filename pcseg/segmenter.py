@@ -290,9 +290,9 @@ def _locate_and_peel(
     # upper arms and thighs end at the whole ring where the limb meets the
     # torso (over the shoulder, along the groin), not at one point of it
     bounds = {
-        part: named[tip].root_ring
+        part: named[tip].bound_ring
         for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
-        if len(named[tip].root_ring) and not {"fp3", "fp6", "fp11"} & set(override)
+        if len(named[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
     peel_parts(
         graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds
