@@ -301,8 +301,11 @@ def _locate_and_peel(
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
     else:
+        # the girths count the tops of the thighs, which reach above the
+        # crotch: without them the hips can look narrower than the waist
+        torso_and_hips = remaining | (alive & np.isin(labels, (6, 8)))
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
-            work, remaining, positions["fp11"], positions["fp13"]
+            work, torso_and_hips, positions["fp11"], positions["fp13"]
         )
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
