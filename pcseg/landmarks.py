@@ -45,6 +45,7 @@ __all__ = [
     "neck_centre",
     "waist_centre",
     "JOINT_SHARE",
+    "arm_branches",
 ]
 
 log = logging.getLogger(__name__)
@@ -504,3 +505,85 @@ def choose_body_tips(
     confidence = float(np.clip(min(margin / 0.3, gap / 0.2), 0.0, 1.0))
     roles = {"head": 0, "hands": (1, 2), "feet": (3, 4)}
     return roles, cand[chosen], d[chosen], confidence
+
+
+def arm_branches(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    d_head: np.ndarray,
+    neck: np.ndarray,
+    neck_distance: float,
+    left: np.ndarray,
+    up: np.ndarray,
+    step: float = RING_STEP,
+    width: float = 2 * RING_STEP,
+    depth: float = 0.8,
+    min_nodes: int = 5,
+) -> np.ndarray:
+    """The arms as branches of the head's wavefront: +1 left, -1 right, 0 elsewhere.
+
+    Down from the neck the head's level sets are one ring round the
+    shoulders; below the armpits each free upper arm is a ring of its own
+    beside the torso's, and stays one down the arm until it rests on the body
+    or ends. Seen from the head, a hand on the hip cannot shorten the arm:
+    these rings find the upper arm where the rings from the hand spill onto
+    the torso at the contact.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    graph : (w, w) sparse matrix
+    d_head : (w,) float
+        Geodesic distance from the top of the head.
+    neck : (3,) float
+        Neck base centre.
+    neck_distance : float
+        ``d_head`` at the neck base.
+    left, up : (3,) float
+        The person's left and up (unit).
+    step, width : float
+        Bands of ``d_head`` ``width`` wide, every ``step``, from 2 steps below
+        the neck base to ``depth`` below it.
+    min_nodes : int
+        Smaller pieces of a band are ignored.
+
+    Returns
+    -------
+    side : (w,) int
+    """
+    out = np.zeros(len(points), dtype=np.int64)
+    last: dict[int, np.ndarray | None] = {1: None, -1: None}
+    misses = {1: 0, -1: 0}
+    ended = {1: False, -1: False}
+    for lo in np.arange(neck_distance + 2 * step, neck_distance + depth, step):
+        band = np.flatnonzero((d_head >= lo) & (d_head < lo + width))
+        if len(band) < 2 * min_nodes:
+            continue
+        n, comp = csgraph.connected_components(graph[band][:, band], directed=False)
+        sizes = np.bincount(comp, minlength=n)
+        torso = int(np.argmax(sizes))
+        flat = points[band[comp == torso]] - points[band[comp == torso]].mean(axis=0)
+        flat -= np.outer(flat @ up, up)
+        half = float(np.percentile(np.abs(flat @ left), 90))
+        pieces = [k for k in range(n) if k != torso and sizes[k] >= min_nodes]
+        for side in (1, -1):
+            if ended[side]:
+                continue
+            if last[side] is None:  # the branch starts beside the torso, on its side
+                lateral = [
+                    k
+                    for k in pieces
+                    if side * ((points[band[comp == k]].mean(axis=0) - neck) @ left) > 0.5 * half
+                ]
+            else:  # and goes on where it was (the bands overlap)
+                lateral = [k for k in pieces if np.isin(band[comp == k], last[side]).any()]
+            if not lateral:
+                if last[side] is not None:
+                    misses[side] += 1
+                    ended[side] = misses[side] >= 2
+                continue
+            k = max(lateral, key=lambda k: sizes[k])
+            nodes = band[comp == k]
+            out[nodes[out[nodes] == 0]] = side
+            last[side], misses[side] = nodes, 0
+    return out

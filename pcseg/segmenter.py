@@ -19,6 +19,7 @@ from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
 from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
+    arm_branches,
     choose_body_tips,
     facing_direction,
     limb_profile,
@@ -276,7 +277,8 @@ def _locate_and_peel(
     )
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
-    neck, neck_ring, neck_conf = neck_centre(work, geodesic_distances(graph, head_top))
+    d_head = geodesic_distances(graph, head_top)
+    neck, neck_ring, neck_conf = neck_centre(work, d_head)
     positions["fp13"] = neck
     confidence["fp13"] = role_conf * neck_conf
     positions.update({k: v for k, v in override.items() if k != "fp12"})
@@ -297,6 +299,16 @@ def _locate_and_peel(
     peel_parts(
         graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds
     )
+    # what the head's wavefront sees of the arms beside the torso is upper
+    # arm, wherever the rings from the hand spilled across a contact
+    if len(neck_ring):
+        branch = arm_branches(
+            work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
+        )
+        for side, part in ((1, 2), (-1, 4)):
+            grow = remaining & (branch == side)
+            labels[grow] = part
+            remaining &= ~grow
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]

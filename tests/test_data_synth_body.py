@@ -77,7 +77,8 @@ def test_hands_feet_and_face_have_front_back_cues(t_pose):
 @pytest.mark.parametrize("sex, girth", [("female", 0.85), ("male", 1.0), ("male", 1.4)])
 def test_natural_waist_is_the_narrowest_torso_section(sex, girth):
     body = build_body(
-        BodyShape(stature_m=1.7, sex=sex, girth=girth), pose_spec("a_pose", np.random.default_rng(1))
+        BodyShape(stature_m=1.7, sex=sex, girth=girth),
+        pose_spec("a_pose", np.random.default_rng(1)),
     )
     h = body.shape.stature_m
     axis = waist_axis(body.skeleton)

@@ -1,0 +1,137 @@
+"""pcseg.landmarks: limb profiles, neck, waist, facing and the arm branches on hand-built bodies."""
+
+import numpy as np
+import pytest
+
+from pcseg.geodesic import geodesic_distances, geodesic_graph
+from pcseg.landmarks import (
+    arm_branches,
+    facing_direction,
+    limb_profile,
+    neck_centre,
+    waist_centre,
+)
+from pcseg.prepare import prepare_scan
+from tests.shapes import SEGMENTS, capsule_surface
+
+UP = np.array([0.0, 0.0, 1.0])
+
+#: the stick person with its hands on its hips: each upper arm goes out and
+#: down to the elbow, the forearm comes back in to rest on the torso's side.
+HANDS_ON_HIPS = SEGMENTS[:5] + [
+    ((-0.2, 0, 1.4), (-0.42, 0, 1.18), 0.045),
+    ((-0.42, 0, 1.18), (-0.19, 0, 1.02), 0.04),
+    ((0.2, 0, 1.4), (0.42, 0, 1.18), 0.045),
+    ((0.42, 0, 1.18), (0.19, 0, 1.02), 0.04),
+]
+
+
+#: torso, a neck that shows 12 cm of its length, and a head.
+NECK = [
+    ((0, 0, 0.9), (0, 0, 1.3), 0.15),
+    ((0, 0, 1.3), (0, 0, 1.6), 0.05),
+    ((0, 0, 1.65), (0, 0, 1.72), 0.09),
+]
+
+
+def _working_set(segments, seed):
+    """The working points production would use for a dense scan of ``segments``, in its frame."""
+    prepared = prepare_scan(capsule_surface(40000, segments, seed=seed), units="m", up="z")
+    return prepared.to_input(prepared.working_points)
+
+
+def _axis_distance(points, a, b):
+    a, b = np.asarray(a, float), np.asarray(b, float)
+    t = np.clip((points - a) @ (b - a) / ((b - a) @ (b - a)), 0, 1)
+    return np.linalg.norm(points - (a + t[:, None] * (b - a)), axis=1)
+
+
+@pytest.fixture(scope="module")
+def t_pose():
+    points = _working_set(SEGMENTS, 3)
+    graph = geodesic_graph(points)
+    return points, graph
+
+
+@pytest.fixture(scope="module")
+def hands_on_hips():
+    points = _working_set(HANDS_ON_HIPS, 4)
+    graph = geodesic_graph(points)
+    return points, graph
+
+
+def test_arm_root_is_where_the_rings_meet_the_torso(t_pose):
+    points, graph = t_pose
+    tip = int(np.argmax(points[:, 0]))  # the end of the +x arm, x = 0.795
+    prof = limb_profile(points, geodesic_distances(graph, tip), tip, "arm")
+    # the torso's side is at x = 0.15; the root ring lies on the arm, near it
+    assert 0.15 < prof.root_centre[0] < 0.35
+    assert np.all(points[prof.root_ring, 0] > 0.12)
+    # a straight arm: the elbow at the anthropometric share, inside the arm
+    assert not prof.joint_from_bend
+    assert abs(prof.joint[2] - 1.4) < 0.03 and 0.35 < prof.joint[0] < 0.6
+    assert prof.root_jump > 1.5
+
+
+def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():
+    points = _working_set(NECK, 6)
+    graph = geodesic_graph(points)
+    top = int(np.argmax(points[:, 2]))
+    centre, ring, confidence = neck_centre(points, geodesic_distances(graph, top))
+    # the neck leaves the torso's top cap at z = 1.44 and meets the head at 1.56
+    assert np.linalg.norm(centre[:2]) < 0.02
+    assert 1.38 < centre[2] < 1.50, centre
+    assert len(ring) and confidence > 0.5
+
+
+def test_waist_is_the_narrowest_section():
+    rng = np.random.default_rng(0)
+    z = rng.uniform(0.0, 1.0, 20000)
+    radius = 0.12 + 0.5 * (z - 0.45) ** 2  # narrowest at z = 0.45
+    angle = rng.uniform(0, 2 * np.pi, len(z))
+    points = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), z])
+    centre, ring, confidence = waist_centre(
+        points, np.ones(len(z), bool), np.array([0, 0, 0.0]), np.array([0, 0, 1.0])
+    )
+    assert abs(centre[2] - 0.45) < 0.04
+    assert np.all(np.abs(points[ring, 2] - centre[2]) < 0.05)
+    assert confidence > 0.5
+
+
+def test_the_feet_give_the_facing_direction():
+    # a leg with its foot pointing to -y: the toe tip lies in front of the ankle
+    leg = [((0.12, 0, 0.9), (0.12, 0, 0.08), 0.07), ((0.12, 0, 0.05), (0.12, -0.2, 0.05), 0.04)]
+    points = _working_set(leg, 5)
+    graph = geodesic_graph(points)
+    tip = int(np.argmin(points[:, 1]))
+    foot = limb_profile(points, geodesic_distances(graph, tip), tip, "leg")
+    front, confidence = facing_direction(points, [foot], UP)
+    assert front @ np.array([0, -1.0, 0]) > 0.95
+    assert abs(front @ UP) < 1e-9
+    assert confidence > 0.5
+
+
+@pytest.mark.parametrize("body", ["t_pose", "hands_on_hips"])
+def test_arm_branches_are_the_arms_beside_the_torso(body, request):
+    points, graph = request.getfixturevalue(body)
+    top = int(np.argmax(points[:, 2]))
+    d_head = geodesic_distances(graph, top)
+    neck = np.array([0.0, 0.0, 1.45])
+    near_neck = np.abs(points[:, 2] - 1.45) < 0.015
+    side = arm_branches(
+        points, graph, d_head, neck, float(np.median(d_head[near_neck])), np.array([1.0, 0, 0]), UP
+    )
+    segments = SEGMENTS[5:] if body == "t_pose" else HANDS_ON_HIPS[5:]
+    radius = 0.06
+    left_arm = np.min([_axis_distance(points, a, b) for a, b, _ in segments if a[0] > 0], axis=0)
+    right_arm = np.min([_axis_distance(points, a, b) for a, b, _ in segments if a[0] < 0], axis=0)
+    for sign, arm in ((1, left_arm), (-1, right_arm)):
+        found = side == sign
+        assert found.sum() > 50, (body, sign)
+        # what the branch holds is arm, almost all of it
+        assert (arm[found] < radius).mean() > 0.9, (body, sign)
+        # and the upper arm of a hand resting on the hip is in it
+        if body == "hands_on_hips":
+            upper = _axis_distance(points, *segments[0 if sign < 0 else 2][:2]) < radius
+            upper &= points[:, 2] < 1.3  # below the armpit
+            assert found[upper].mean() > 0.6, sign
