@@ -550,8 +550,12 @@ def arm_branches(
     Returns
     -------
     side : (w,) int
+    torso : (w,) bool
+        The torso's ring of every band where an arm branch was found: not
+        arm, whatever the hand's rings say.
     """
     out = np.zeros(len(points), dtype=np.int64)
+    torso_beside = np.zeros(len(points), dtype=bool)
     last: dict[int, np.ndarray | None] = {1: None, -1: None}
     misses = {1: 0, -1: 0}
     ended = {1: False, -1: False}
@@ -586,4 +590,5 @@ def arm_branches(
             nodes = band[comp == k]
             out[nodes[out[nodes] == 0]] = side
             last[side], misses[side] = nodes, 0
-    return out
+            torso_beside[band[comp == torso]] = True
+    return out, torso_beside & (out == 0)

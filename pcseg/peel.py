@@ -124,6 +124,7 @@ def peel_parts(
     remaining: np.ndarray,
     head_top: np.ndarray | None = None,
     bounds: dict[int, np.ndarray] | None = None,
+    confine: dict[int, np.ndarray] | None = None,
 ) -> None:
     """Cut ``parts`` in order with equation 14, updating ``labels`` and ``remaining`` in place.
 
@@ -145,6 +146,8 @@ def peel_parts(
         Part id -> nodes to measure eq. 14's radius to, instead of the
         proximal landmark's ring (e.g. the whole ring where an arm meets the
         torso, rather than the armpit alone).
+    confine : dict of int to (w,) bool, optional
+        Part id -> the only nodes it may take.
 
     A part that starts at a tip (hand or foot) takes only points nearer that
     tip than any other tip (its geodesic Voronoi cell): when two tips touch,
@@ -162,6 +165,8 @@ def peel_parts(
             log.debug("part %d: %s unreachable from %s; nothing cut", part, proximal, distal)
             continue  # the proximal landmark is cut off: nothing sensible to take
         take = remaining & (d < float(np.median(reach)))
+        if confine and part in confine:
+            take &= confine[part]
         if distal in TIP_KEYS:
             # a contact (hands held) must not hand the other limb to this one:
             # keep the tip's own geodesic Voronoi cell among all tips

@@ -296,15 +296,27 @@ def _locate_and_peel(
         for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
         if len(named[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
-    peel_parts(
-        graph, rings, (1, 2, 3, 4, 5, 6, 7, 8), labels, remaining, np.array([head_top]), bounds
-    )
-    # what the head's wavefront sees of the arms beside the torso is upper
-    # arm, wherever the rings from the hand spilled across a contact
+    # the head's wavefront sees the arms apart from the torso: its rings of
+    # the torso beside an arm are no arm, whatever the hand's rings say
+    branch, beside = np.zeros(len(work), dtype=np.int64), np.zeros(len(work), dtype=bool)
     if len(neck_ring):
-        branch = arm_branches(
+        branch, beside = arm_branches(
             work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
         )
+    confine = {part: ~beside for part in (1, 2, 3, 4)}
+    peel_parts(
+        graph,
+        rings,
+        (1, 2, 3, 4, 5, 6, 7, 8),
+        labels,
+        remaining,
+        np.array([head_top]),
+        bounds,
+        confine,
+    )
+    # and what they hold beside the torso is upper arm, wherever the rings
+    # from the hand spilled across a contact
+    if len(neck_ring):
         for side, part in ((1, 2), (-1, 4)):
             grow = remaining & (branch == side)
             labels[grow] = part

@@ -118,18 +118,25 @@ def test_arm_branches_are_the_arms_beside_the_torso(body, request):
     d_head = geodesic_distances(graph, top)
     neck = np.array([0.0, 0.0, 1.45])
     near_neck = np.abs(points[:, 2] - 1.45) < 0.015
-    side = arm_branches(
+    side, beside = arm_branches(
         points, graph, d_head, neck, float(np.median(d_head[near_neck])), np.array([1.0, 0, 0]), UP
     )
     segments = SEGMENTS[5:] if body == "t_pose" else HANDS_ON_HIPS[5:]
     radius = 0.06
     left_arm = np.min([_axis_distance(points, a, b) for a, b, _ in segments if a[0] > 0], axis=0)
     right_arm = np.min([_axis_distance(points, a, b) for a, b, _ in segments if a[0] < 0], axis=0)
+    # the torso's rings beside the arms are marked, from a little below the armpits down
+    torso = _axis_distance(points, *SEGMENTS[0][:2]) < 0.16
+    beside_arms = torso & (points[:, 2] > 1.0) & (points[:, 2] < 1.15)
+    assert beside[beside_arms].mean() > 0.8, body
     for sign, arm in ((1, left_arm), (-1, right_arm)):
         found = side == sign
         assert found.sum() > 50, (body, sign)
         # what the branch holds is arm, almost all of it
         assert (arm[found] < radius).mean() > 0.9, (body, sign)
+        # and hardly any arm is marked as torso (a hand resting on the hip
+        # merges into the torso's ring where it touches)
+        assert (arm[beside] > radius).mean() > 0.95, (body, sign)
         # and the upper arm of a hand resting on the hip is in it
         if body == "hands_on_hips":
             upper = _axis_distance(points, *segments[0 if sign < 0 else 2][:2]) < radius

@@ -3,7 +3,7 @@
 import numpy as np
 from scipy import sparse
 
-from pcseg.peel import anchor_ring, fill_unlabelled, peel
+from pcseg.peel import anchor_ring, fill_unlabelled, peel, peel_parts
 
 STEP = 0.01
 
@@ -185,3 +185,22 @@ def test_torso_sections_cut_at_the_waist_and_neck_planes():
     assert np.all(labels[5:][z[5:] < 1.0] == 9)
     assert np.all(labels[(z >= 1.0) & (z <= 1.5)] == 10)
     assert np.all(labels[z > 1.5 + 1e-9] == 11)
+
+
+def test_a_confined_part_takes_only_its_allowed_nodes():
+    """A hand resting on the torso: with the torso forbidden, part 1 stays on the arm."""
+    points, graph, rings, head_top, expected = stick_figure()
+    g = graph.tolil()
+    torso = np.flatnonzero(expected == 10)
+    hand = rings["fp1"][0]
+    g[hand, torso[0]] = g[torso[0], hand] = 0.01  # the contact
+    labels = np.zeros(len(points), dtype=np.int64)
+    remaining = np.ones(len(points), bool)
+    free = labels.copy()
+    peel_parts(g.tocsr(), rings, (1,), free, remaining.copy(), head_top)
+    assert np.any(free[torso] == 1)  # unconfined, eq. 14 spills across the contact
+    allowed = expected != 10
+    peel_parts(g.tocsr(), rings, (1,), labels, remaining, head_top, confine={1: allowed})
+    assert not np.any(labels[torso] == 1)
+    assert np.array_equal(labels[allowed] == 1, free[allowed] == 1)
+    assert not np.any(remaining[labels == 1])
