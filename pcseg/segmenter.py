@@ -317,7 +317,10 @@ def _locate_and_peel(
     # and what they hold beside the torso is upper arm, wherever the rings
     # from the hand spilled across a contact
     if len(neck_ring):
-        for side, part in ((1, 2), (-1, 4)):
+        # the branch on the side of the arm named left (the user may have
+        # named the arms against the automatic sides)
+        named_left = 1 if (named["fp1"].root_centre - positions["fp13"]) @ left >= 0 else -1
+        for side, part in ((named_left, 2), (-named_left, 4)):
             grow = remaining & (branch == side)
             labels[grow] = part
             remaining &= ~grow

@@ -67,8 +67,24 @@ def test_user_landmarks_override_the_automatic_ones(a_pose, a_pose_fit):
     assert np.allclose(swapped.landmarks_["fp1"], override["fp1"])
     assert swapped.confidence_["fp1"] == 1.0
     hand_auto = a_pose_fit.labels_ == 1
-    # what was the automatic left lower arm is now mostly the right lower arm
+    # what was the automatic left lower arm is now mostly the right lower arm,
+    # and the upper arms follow their hands
     assert np.mean(swapped.labels_[hand_auto] == 3) > 0.8
+    upper_auto = a_pose_fit.labels_ == 2
+    assert np.mean(swapped.labels_[upper_auto] == 4) > 0.8
+
+
+def test_swapped_hands_take_their_upper_arms_along_with_hands_joined():
+    # the upper arms of held hands come partly from the head's view of the
+    # arms, by side: they must follow the user's names too
+    case = data_synth.generate_case("hands_joined", seed=3)
+    auto = Segmenter().fit(case.points)
+    override = {"fp1": auto.landmarks_["fp4"], "fp4": auto.landmarks_["fp1"]}
+    swapped = Segmenter(landmarks=override).fit(case.points)
+    for before, after in ((2, 4), (4, 2)):
+        was = auto.labels_ == before
+        assert was.sum() > 200
+        assert np.mean(swapped.labels_[was] == after) > 0.95, before
 
 
 def test_unknown_override_key_is_refused(a_pose):
