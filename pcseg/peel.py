@@ -171,8 +171,8 @@ def peel_parts(
             # a contact (hands held) must not hand the other limb to this one:
             # keep the tip's own geodesic Voronoi cell among all tips
             for other in tips:
-                if other is rings[distal]:
-                    continue
+                if other is rings[distal] or not piece[other].any():
+                    continue  # a tip peeled with its limb competes no more
                 take &= d <= _subgraph_distances(graph, piece, other)
         labels[take] = part
         remaining &= ~take

@@ -204,3 +204,18 @@ def test_a_confined_part_takes_only_its_allowed_nodes():
     assert not np.any(labels[torso] == 1)
     assert np.array_equal(labels[allowed] == 1, free[allowed] == 1)
     assert not np.any(remaining[labels == 1])
+
+
+def test_a_tip_peeled_with_its_limb_no_longer_bounds_the_next_limb():
+    """Long shanks: once the left leg is gone, its foot must not cut the right lower leg short."""
+    points, graph, rings, head_top, _ = stick_figure()
+    at = {tuple(np.round(p, 4)): i for i, p in enumerate(points)}
+    for key, x in (("fp8", 0.1), ("fp10", -0.1)):  # knees at 2/3 of the leg
+        rings[key] = np.array([at[(x, 0.0, 0.6)]])
+    labels = peel(graph, rings, head_top)
+    for x, lower, thigh in ((0.1, 5, 6), (-0.1, 7, 8)):
+        leg = np.flatnonzero(np.isclose(points[:, 0], x) & (points[:, 2] < 0.9 - 1e-9))
+        below = leg[points[leg, 2] < 0.6 - 1e-9]
+        above = leg[points[leg, 2] > 0.6 + 1e-9]
+        assert np.all(labels[below] == lower), x
+        assert np.all(labels[above] == thigh), x
