@@ -141,7 +141,6 @@ def comparison_figure(
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-
     n_rows, n_cols = len(rows), len(columns)
     fig, axes = plt.subplots(n_rows, n_cols, figsize=(2.2 * n_cols, 2.6 * n_rows), squeeze=False)
     for r, row in enumerate(rows):

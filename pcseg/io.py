@@ -190,7 +190,7 @@ def _read_ply(path: Path) -> Scan:
         scan.labels = labels.astype(np.int64)
     for comment in ply.comments:
         if comment.startswith(LABEL_KIND_COMMENT):
-            scan.label_kind = comment[len(LABEL_KIND_COMMENT):].strip() or None
+            scan.label_kind = comment[len(LABEL_KIND_COMMENT) :].strip() or None
     if "face" in names:
         face = ply["face"].data
         fprops = face.dtype.names or ()

@@ -60,8 +60,10 @@ def test_parse_size_and_sibling_landmarks(files):
 
 def test_screenshot_shows_parts_legend_and_the_sibling_landmarks(xdisplay, files, capsys):
     out = files / "shot.png"
-    assert main(["view", str(files / "x.truth.ply"), "--screenshot", str(out),
-                 "--size", "640x480"]) == 0
+    assert (
+        main(["view", str(files / "x.truth.ply"), "--screenshot", str(out), "--size", "640x480"])
+        == 0
+    )
     err = capsys.readouterr().err
     assert "x.landmarks.json" in err and f"wrote {out}" in err
     image = _png(out)
@@ -70,15 +72,40 @@ def test_screenshot_shows_parts_legend_and_the_sibling_landmarks(xdisplay, files
         assert _count(image, PALETTE[pid]) > 40  # cloud (and legend swatches)
     assert _count(image, BACKGROUND_RGB) > 0.3 * 640 * 480
     with_marks = _count(image, TEXT_RGB)
-    assert main(["view", str(files / "x.truth.ply"), "--screenshot", str(out), "--size",
-                 "640x480", "--no-landmarks"]) == 0
+    assert (
+        main(
+            [
+                "view",
+                str(files / "x.truth.ply"),
+                "--screenshot",
+                str(out),
+                "--size",
+                "640x480",
+                "--no-landmarks",
+            ]
+        )
+        == 0
+    )
     assert _count(_png(out), TEXT_RGB) < with_marks  # the two names are gone
 
 
 def test_compare_screenshot_has_a_result_on_each_side(xdisplay, files):
     out = files / "compare.png"
-    assert main(["view", "--compare", str(files / "x.truth.ply"), str(files / "k.ply"),
-                 "--screenshot", str(out), "--size", "800x500"]) == 0
+    assert (
+        main(
+            [
+                "view",
+                "--compare",
+                str(files / "x.truth.ply"),
+                str(files / "k.ply"),
+                "--screenshot",
+                str(out),
+                "--size",
+                "800x500",
+            ]
+        )
+        == 0
+    )
     image = _png(out)
     left, right = image[:, 250:400], image[:, 400:650]  # right of the legend
     coloured = [sum(_count(half, PALETTE[p]) for p in BODY_PART_IDS) for half in (left, right)]
@@ -107,8 +134,13 @@ def test_bad_arguments_are_one_line_errors(files, capsys, monkeypatch, args, mes
 
 
 def _run(args, env):
-    return subprocess.run([sys.executable, "-m", "pcseg.cli.main", *args], env=env,
-                          capture_output=True, text=True, timeout=120)
+    return subprocess.run(
+        [sys.executable, "-m", "pcseg.cli.main", *args],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
 
 
 def test_without_a_display_the_window_is_refused_but_a_screenshot_works(files):
@@ -122,8 +154,9 @@ def test_without_a_display_the_window_is_refused_but_a_screenshot_works(files):
     assert result.returncode == 2 and "cannot open display ':987654'" in result.stderr
     # --screenshot needs no screen: the command makes itself a virtual display
     out = files / "headless.png"
-    result = _run(["view", str(files / "x.truth.ply"), "--screenshot", str(out),
-                   "--size", "320x240"], env)
+    result = _run(
+        ["view", str(files / "x.truth.ply"), "--screenshot", str(out), "--size", "320x240"], env
+    )
     assert result.returncode == 0, result.stderr
     assert "started a virtual display" in result.stderr
     assert _count(_png(out), PALETTE[11]) > 10
@@ -136,8 +169,12 @@ def test_window_takes_keys_and_mouse_and_quits(xdisplay, files):
         proc.wait_for("window open: P parts")
         fake = FakeInput(xdisplay, size=(500, 400))
         fake.drag(250, 200, 400, 220)  # Open3D's own camera control turns the view
-        for key, logged in (("L", "landmarks hidden"), ("C", "the file's own colours"),
-                            ("P", "colouring: parts"), ("L", "landmarks shown")):
+        for key, logged in (
+            ("L", "landmarks hidden"),
+            ("C", "the file's own colours"),
+            ("P", "colouring: parts"),
+            ("L", "landmarks shown"),
+        ):
             fake.press(key)
             proc.wait_for(logged)
         fake.press("Q")

@@ -60,7 +60,7 @@ def _slab_camera():
 
 def test_pick_point_takes_the_front_surface_not_the_back():
     rng = np.random.default_rng(0)
-    front = np.c_[rng.uniform(-1, 1, (2000, 2)), np.full(2000, 1.0)]   # nearer the camera
+    front = np.c_[rng.uniform(-1, 1, (2000, 2)), np.full(2000, 1.0)]  # nearer the camera
     back = np.c_[rng.uniform(-1, 1, (2000, 2)), np.full(2000, -1.0)]
     points = np.concatenate([back, front])
     intrinsic, extrinsic = _slab_camera()

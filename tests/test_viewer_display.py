@@ -71,9 +71,21 @@ def test_screenshot_with_neither_display_nor_xvfb_renders_through_egl(tmp_path):
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
     env["PATH"] = str(tmp_path)
     result = subprocess.run(
-        [sys.executable, "-m", "pcseg.cli.main", "view", str(tmp_path / "c.ply"),
-         "--screenshot", str(tmp_path / "c.png"), "--size", "400x300"],
-        env=env, capture_output=True, text=True, timeout=120,
+        [
+            sys.executable,
+            "-m",
+            "pcseg.cli.main",
+            "view",
+            str(tmp_path / "c.ply"),
+            "--screenshot",
+            str(tmp_path / "c.png"),
+            "--size",
+            "400x300",
+        ],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
     )
     if result.returncode != 0 and "EGL" in result.stderr:
         pytest.skip(f"no EGL on this machine: {result.stderr.strip().splitlines()[-1]}")

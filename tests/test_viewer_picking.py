@@ -125,8 +125,12 @@ def test_click_picks_the_visible_point_and_the_prompt_moves_on(xdisplay, case_pl
     for shot in (first, second):
         u0, v0, u1, v1 = shot.overlay_rects[0]
         panel = shot.image[v0 : v1 + 1, u0 : u1 + 1]
-        counts.append((np.all(panel == MARKER_RGB, axis=-1).sum(),
-                       np.all(panel == PENDING_RGB, axis=-1).sum()))
+        counts.append(
+            (
+                np.all(panel == MARKER_RGB, axis=-1).sum(),
+                np.all(panel == PENDING_RGB, axis=-1).sum(),
+            )
+        )
     (set_0, pending_0), (set_1, pending_1) = counts
     swatch = pending_0 / 13  # (marker white is also the text colour: count the change)
     assert swatch >= 100 and pending_0 - pending_1 == swatch and set_1 > set_0
@@ -185,13 +189,26 @@ class FakeInput:
             getattr(self.x11, name).argtypes = [ctypes.c_void_p]
         self.x11.XKeysymToKeycode.argtypes = [ctypes.c_void_p, ctypes.c_ulong]
         self.x11.XKeysymToKeycode.restype = ctypes.c_ubyte
-        self.x11.XSetInputFocus.argtypes = [ctypes.c_void_p, ctypes.c_ulong, ctypes.c_int,
-                                            ctypes.c_ulong]
-        self.xtst.XTestFakeMotionEvent.argtypes = [ctypes.c_void_p, ctypes.c_int, ctypes.c_int,
-                                                   ctypes.c_int, ctypes.c_ulong]
+        self.x11.XSetInputFocus.argtypes = [
+            ctypes.c_void_p,
+            ctypes.c_ulong,
+            ctypes.c_int,
+            ctypes.c_ulong,
+        ]
+        self.xtst.XTestFakeMotionEvent.argtypes = [
+            ctypes.c_void_p,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_int,
+            ctypes.c_ulong,
+        ]
         for name in ("XTestFakeButtonEvent", "XTestFakeKeyEvent"):
-            getattr(self.xtst, name).argtypes = [ctypes.c_void_p, ctypes.c_uint, ctypes.c_int,
-                                                 ctypes.c_ulong]
+            getattr(self.xtst, name).argtypes = [
+                ctypes.c_void_p,
+                ctypes.c_uint,
+                ctypes.c_int,
+                ctypes.c_ulong,
+            ]
         self.dpy = self.x11.XOpenDisplay(display.encode())
         assert self.dpy, f"cannot open {display}"
         # no window manager: let the keyboard follow the pointer (PointerRoot)
@@ -199,8 +216,7 @@ class FakeInput:
         self.x11.XFlush(self.dpy)
 
     def _key(self, keysym: int, down: bool) -> None:
-        self.xtst.XTestFakeKeyEvent(self.dpy, self.x11.XKeysymToKeycode(self.dpy, keysym),
-                                    down, 0)
+        self.xtst.XTestFakeKeyEvent(self.dpy, self.x11.XKeysymToKeycode(self.dpy, keysym), down, 0)
         self.x11.XFlush(self.dpy)
 
     def move(self, u: int, v: int) -> None:
@@ -245,9 +261,13 @@ class CliProcess:
 
     def __init__(self, args: list, display: str):
         env = dict(os.environ, DISPLAY=display)
-        self.proc = subprocess.Popen([sys.executable, "-m", "pcseg.cli.main", *args],
-                                     stderr=subprocess.PIPE, stdout=subprocess.DEVNULL,
-                                     text=True, env=env)
+        self.proc = subprocess.Popen(
+            [sys.executable, "-m", "pcseg.cli.main", *args],
+            stderr=subprocess.PIPE,
+            stdout=subprocess.DEVNULL,
+            text=True,
+            env=env,
+        )
         self.lines: queue.Queue = queue.Queue()
         self.log: list[str] = []
         threading.Thread(target=self._read, daemon=True).start()
@@ -284,8 +304,9 @@ def test_pick_driven_by_clicks_writes_the_landmarks_json(xdisplay, case_ply, tmp
     path, case = case_ply
     pane, intrinsic, extrinsic, _ = _targets(path)
     out = tmp_path / "picked.json"
-    proc = CliProcess(["pick", str(path), "-o", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}"],
-                      xdisplay)
+    proc = CliProcess(
+        ["pick", str(path), "-o", str(out), "--size", f"{SIZE[0]}x{SIZE[1]}"], xdisplay
+    )
     fake = None
     expected = {}
     try:
@@ -336,8 +357,9 @@ def test_pick_escape_writes_nothing_and_quitting_empty_is_an_error(xdisplay, cas
     path, _ = case_ply
     out = tmp_path / "none.json"
     for key, code, text in (("\x1b", 1, "cancelled"), ("Q", 2, "no landmarks were picked")):
-        proc = CliProcess(["pick", str(path), "-o", str(out), "--size", "400x300",
-                           "--only", "fp1,fp4"], xdisplay)
+        proc = CliProcess(
+            ["pick", str(path), "-o", str(out), "--size", "400x300", "--only", "fp1,fp4"], xdisplay
+        )
         fake = None
         try:
             proc.wait_for("window open; next: shift+click fp1 left_hand (1 of 2)")
@@ -355,9 +377,13 @@ def test_pick_escape_writes_nothing_and_quitting_empty_is_an_error(xdisplay, cas
 def test_pick_without_a_display_says_so_in_one_line(tmp_path, case_ply):
     path, _ = case_ply
     env = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "WAYLAND_DISPLAY")}
-    result = subprocess.run([sys.executable, "-m", "pcseg.cli.main", "pick", str(path), "-o",
-                             str(tmp_path / "l.json")], env=env, capture_output=True, text=True,
-                            timeout=60)
+    result = subprocess.run(
+        [sys.executable, "-m", "pcseg.cli.main", "pick", str(path), "-o", str(tmp_path / "l.json")],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
     assert result.returncode == 2
     lines = [ln for ln in result.stderr.splitlines() if ln.startswith("pcseg pick: error")]
     assert lines == [lines[0]] and "no display" in lines[0] and "DISPLAY" in lines[0]

@@ -165,8 +165,12 @@ def _small_pane(case, tmp_path, n=2500) -> Pane:
 def test_hks_key_colours_by_hks_and_the_scale_keys_change_it(case, tmp_path):
     pytest.importorskip("pcseg.features")
     truth = _small_pane(case, tmp_path)
-    result = Pane(Scan(points=truth.scan.points, labels=truth.scan.labels[::-1].copy(),
-                       label_kind="clusters"), "result.ply")
+    result = Pane(
+        Scan(
+            points=truth.scan.points, labels=truth.scan.labels[::-1].copy(), label_kind="clusters"
+        ),
+        "result.ply",
+    )
     window = ViewerWindow([truth, result], width=SIZE[0], height=SIZE[1], visible=False)
     try:
         parts = window.snapshot()
@@ -195,8 +199,9 @@ def test_hks_key_colours_by_hks_and_the_scale_keys_change_it(case, tmp_path):
 
 def test_hks_key_without_the_feature_module_shows_a_message(case, tmp_path, monkeypatch):
     monkeypatch.setitem(sys.modules, "pcseg.features", None)  # as if it were not installed
-    window = ViewerWindow([_small_pane(case, tmp_path, 500)], width=SIZE[0], height=SIZE[1],
-                          visible=False)
+    window = ViewerWindow(
+        [_small_pane(case, tmp_path, 500)], width=SIZE[0], height=SIZE[1], visible=False
+    )
     try:
         before = window.snapshot()
         window.press("H")

@@ -105,8 +105,7 @@ def pick_landmarks(
         The user pressed Esc (nothing should be written).
     """
     with display_for(offscreen=False, what="pcseg pick"):
-        window = PickWindow(pane, keys=keys, width=size[0], height=size[1], visible=True,
-                            **options)
+        window = PickWindow(pane, keys=keys, width=size[0], height=size[1], visible=True, **options)
         try:
             window.run()
         finally:

@@ -83,10 +83,20 @@ def virtual_display(width: int = 1920, height: int = 1200, timeout: float = 10.0
             "install xvfb (apt-get install xvfb) or run on a desktop"
         )
     read_fd, write_fd = os.pipe()
-    cmd = [xvfb, "-displayfd", str(write_fd), "-screen", "0", f"{width}x{height}x24",
-           "-nolisten", "tcp", "-noreset"]
-    proc = subprocess.Popen(cmd, pass_fds=(write_fd,), stdout=subprocess.DEVNULL,
-                            stderr=subprocess.DEVNULL)
+    cmd = [
+        xvfb,
+        "-displayfd",
+        str(write_fd),
+        "-screen",
+        "0",
+        f"{width}x{height}x24",
+        "-nolisten",
+        "tcp",
+        "-noreset",
+    ]
+    proc = subprocess.Popen(
+        cmd, pass_fds=(write_fd,), stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL
+    )
     os.close(write_fd)
     try:
         number = _read_display_number(read_fd, proc, timeout)
@@ -184,10 +194,14 @@ def _choose_display(offscreen: bool, what: str, hint: str) -> Iterator[str]:
         return
     if not offscreen:
         if name:
-            raise DisplayError(f"cannot open display {name!r} for the {what} window "
-                               "(is the X server running, and may this user connect to it?)")
-        raise DisplayError(f"no display: {what} opens a window but DISPLAY is not set "
-                           f"(run it on a desktop or over ssh -X{hint})")
+            raise DisplayError(
+                f"cannot open display {name!r} for the {what} window "
+                "(is the X server running, and may this user connect to it?)"
+            )
+        raise DisplayError(
+            f"no display: {what} opens a window but DISPLAY is not set "
+            f"(run it on a desktop or over ssh -X{hint})"
+        )
     if name:
         log.warning("display %r does not answer; rendering without it", name)
     if shutil.which("Xvfb") is not None:

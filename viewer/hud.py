@@ -33,8 +33,9 @@ def legend(
     """A panel with a title line and one colour swatch plus text per entry."""
     row = (FONT_HEIGHT + 2) * scale
     swatch = FONT_HEIGHT * scale - 4 * scale
-    width = max([text_width(title, scale)] + [swatch + 6 * scale + text_width(t, scale)
-                                             for _, t in entries])
+    width = max(
+        [text_width(title, scale)] + [swatch + 6 * scale + text_width(t, scale) for _, t in entries]
+    )
     height = row * (1 + len(entries))
     rect = (u, v, int(u + width + 2 * PAD), int(v + height + 2 * PAD))
     ov.rect(*rect, PANEL_RGB, layer=0)
@@ -61,8 +62,14 @@ def colour_bar(ov: Overlay, title: str, u: int, v: int, scale: int = 1, steps: i
     for i in range(steps):
         ov.rect(u + PAD + edges[i], top, u + PAD + edges[i + 1] - 1, top + bar_h - 1, colors[i], 1)
     ov.text("low", u + PAD, top + bar_h + 2 * scale, TEXT_RGB, scale, layer=2)
-    ov.text("high", u + PAD + bar_w - text_width("high", scale), top + bar_h + 2 * scale,
-            TEXT_RGB, scale, layer=2)
+    ov.text(
+        "high",
+        u + PAD + bar_w - text_width("high", scale),
+        top + bar_h + 2 * scale,
+        TEXT_RGB,
+        scale,
+        layer=2,
+    )
     return rect
 
 
@@ -76,8 +83,9 @@ def text_box(ov: Overlay, text: str, u: int, v: int, scale: int = 1) -> Rect:
 
 def label(ov: Overlay, text: str, u: float, v: float, scale: int = 1) -> Rect:
     """A landmark name beside the marker projected at pixel ``(u, v)``."""
-    width, height = ov.text(text, u + 8, v - FONT_HEIGHT * scale - 4, TEXT_RGB, scale, layer=2,
-                            box=PANEL_RGB, pad=2)
+    width, height = ov.text(
+        text, u + 8, v - FONT_HEIGHT * scale - 4, TEXT_RGB, scale, layer=2, box=PANEL_RGB, pad=2
+    )
     u0, v0 = round(u + 8) - 2, round(v - FONT_HEIGHT * scale - 4) - 2
     return (u0, v0, int(u0 + width + 3), int(v0 + height + 3))
 

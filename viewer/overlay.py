@@ -133,8 +133,12 @@ class Overlay:
         layers : (k,) int
         """
         if not self.vertices:
-            return (np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64), np.zeros((0, 3)),
-                    np.zeros(0, dtype=np.int64))
+            return (
+                np.zeros((0, 2)),
+                np.zeros((0, 3), dtype=np.int64),
+                np.zeros((0, 3)),
+                np.zeros(0, dtype=np.int64),
+            )
         return (
             np.concatenate(self.vertices),
             np.concatenate(self.triangles).astype(np.int64),

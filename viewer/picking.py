@@ -25,8 +25,10 @@ __all__ = ["LandmarkPicker", "PickWindow", "PICK_HELP"]
 
 log = logging.getLogger(__name__)
 
-PICK_HELP = ("shift+click pick  N skip  U undo  Q save and quit  Esc cancel  "
-             "drag rotate  ctrl+drag pan  wheel zoom")
+PICK_HELP = (
+    "shift+click pick  N skip  U undo  Q save and quit  Esc cancel  "
+    "drag rotate  ctrl+drag pan  wheel zoom"
+)
 
 # GLFW codes
 _LEFT, _RIGHT, _MIDDLE = 0, 1, 2
@@ -115,8 +117,7 @@ class LandmarkPicker:
         key = self.current
         if key is None:
             return f"all {len(self.keys)} done: Q saves and quits, U undoes the last"
-        return (f"shift+click {key} {LANDMARK_NAMES[key]} "
-                f"({self.position + 1} of {len(self.keys)})")
+        return f"shift+click {key} {LANDMARK_NAMES[key]} ({self.position + 1} of {len(self.keys)})"
 
 
 class PickWindow(ViewerWindow):
@@ -209,8 +210,12 @@ class PickWindow(ViewerWindow):
             return None
         key = self.picker.pick(pane.points[index], int(np.flatnonzero(pane.finite)[index]))
         self.message = ""
-        log.info("picked %s %s at %s", key, LANDMARK_NAMES[key],
-                 np.array2string(pane.points[index], precision=4))
+        log.info(
+            "picked %s %s at %s",
+            key,
+            LANDMARK_NAMES[key],
+            np.array2string(pane.points[index], precision=4),
+        )
         self._landmarks_changed()
         return key
 

@@ -183,9 +183,14 @@ class ViewerWindow:
 
         o3d.utility.set_verbosity_level(o3d.utility.VerbosityLevel.Error)
         self.vis = o3d.visualization.VisualizerWithKeyCallback()
-        if not self.vis.create_window(window_name=title, width=width, height=height,
-                                      left=WINDOW_ORIGIN[0], top=WINDOW_ORIGIN[1],
-                                      visible=visible):
+        if not self.vis.create_window(
+            window_name=title,
+            width=width,
+            height=height,
+            left=WINDOW_ORIGIN[0],
+            top=WINDOW_ORIGIN[1],
+            visible=visible,
+        ):
             raise DisplayError(
                 "cannot open an OpenGL window (no working display, and Open3D's EGL "
                 "offscreen rendering failed: is Mesa's libegl-mesa0 installed?)"
@@ -243,8 +248,9 @@ class ViewerWindow:
         vc.set_constant_z_near(0.5 * self.overlay_depth)
         # move the clouds right, out from under the legend, as far as the window allows
         intrinsic, extrinsic = self.camera()
-        sample = np.concatenate([p.points[:: max(1, len(p.points) // 4000)] + p.offset
-                                 for p in self.panes])
+        sample = np.concatenate(
+            [p.points[:: max(1, len(p.points) // 4000)] + p.offset for p in self.panes]
+        )
         uv, _ = project(sample, intrinsic, extrinsic)
         u = uv[np.isfinite(uv[:, 0]), 0]
         if len(u):
@@ -295,8 +301,9 @@ class ViewerWindow:
             log.warning("%s", self.message)
             return None
         if hks.shape != (len(pane.points), N_HKS_TIMES):
-            self.message = (f"HKS has shape {hks.shape}, "
-                            f"expected ({len(pane.points)}, {N_HKS_TIMES})")
+            self.message = (
+                f"HKS has shape {hks.shape}, expected ({len(pane.points)}, {N_HKS_TIMES})"
+            )
             return None
         pane.hks = hks
         return hks
@@ -324,8 +331,12 @@ class ViewerWindow:
             if unlabelled and not self.message and self.warn_unlabelled:
                 self.message = f"{unlabelled[0]} has no part labels"
         if hasattr(self, "overlay") and (mode != self.mode or mode == "hks"):
-            log.info("colouring: %s", _MODE_NAMES[mode] if mode != "hks"
-                     else f"HKS scale {self.hks_index + 1} of {N_HKS_TIMES}")
+            log.info(
+                "colouring: %s",
+                _MODE_NAMES[mode]
+                if mode != "hks"
+                else f"HKS scale {self.hks_index + 1} of {N_HKS_TIMES}",
+            )
         self.mode = mode
         self._colour_clouds()
         if hasattr(self, "overlay"):
@@ -363,8 +374,11 @@ class ViewerWindow:
             rects.append(hud.text_box(ov, self.message, 10, help_v - 16 * s - 2 * hud.PAD - 4, s))
         if len(self.panes) > 1:
             for pane in self.panes:
-                uv, _ = project(pane.points[:: max(1, len(pane.points) // 2000)] + pane.offset,
-                                intrinsic, extrinsic)
+                uv, _ = project(
+                    pane.points[:: max(1, len(pane.points) // 2000)] + pane.offset,
+                    intrinsic,
+                    extrinsic,
+                )
                 uv = uv[np.all(np.isfinite(uv), axis=1)]
                 if len(uv):
                     u = float(np.median(uv[:, 0])) - len(pane.title) * 4.5 * s
@@ -377,8 +391,11 @@ class ViewerWindow:
                     continue
                 xyz = np.array([pane.landmarks[k] for k in keys]) + pane.offset
                 uv, _ = project(xyz, intrinsic, extrinsic)
-                shown = [(k, u, v) for k, (u, v) in zip(keys, uv, strict=True)
-                         if np.isfinite(u) and np.isfinite(v)]
+                shown = [
+                    (k, u, v)
+                    for k, (u, v) in zip(keys, uv, strict=True)
+                    if np.isfinite(u) and np.isfinite(v)
+                ]
                 for _, u, v in shown:
                     rects.append(hud.marker(ov, u, v, s))
                 for key, u, v in shown:
@@ -386,8 +403,9 @@ class ViewerWindow:
                     du, dv = _free_spot(rects, u, v, text, s)
                     rects.append(hud.label(ov, text, u + du, v + dv, s))
         rects.extend(self.compose_extra(ov, intrinsic, extrinsic))
-        self.overlay_rects = [(max(r[0], 0), max(r[1], 0), min(r[2], width - 1),
-                               min(r[3], height - 1)) for r in rects]
+        self.overlay_rects = [
+            (max(r[0], 0), max(r[1], 0), min(r[2], width - 1), min(r[3], height - 1)) for r in rects
+        ]
 
     def compose_legend(self, ov: Overlay) -> list:
         """The panel at the top left (parts, HKS bar, ...); returns its rectangles."""
@@ -424,8 +442,9 @@ class ViewerWindow:
         ov = Overlay()
         self.compose(ov, intrinsic, extrinsic)
         px, tris, colors, layers = ov.arrays()
-        self.overlay.vertices = _vector(to_world(px, layers, intrinsic, extrinsic,
-                                                 self.overlay_depth))
+        self.overlay.vertices = _vector(
+            to_world(px, layers, intrinsic, extrinsic, self.overlay_depth)
+        )
         self.overlay.triangles = o3d.utility.Vector3iVector(tris.astype(np.int32))
         self.overlay.vertex_colors = _vector(colors)
         if not first:
@@ -495,8 +514,13 @@ class ViewerWindow:
         """Render the current view; the image with the camera and overlay layout."""
         image = self.render()
         intrinsic, extrinsic = self.camera()
-        return Rendering(image, list(self.overlay_rects), intrinsic, extrinsic,
-                         [p.points + p.offset for p in self.panes])
+        return Rendering(
+            image,
+            list(self.overlay_rects),
+            intrinsic,
+            extrinsic,
+            [p.points + p.offset for p in self.panes],
+        )
 
     def save_screenshot(self, path: str | Path) -> Path:
         """Render and write the view as a PNG (atomically)."""

@@ -19,19 +19,30 @@ log = logging.getLogger(__name__)
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.epilog = ("in the window: shift+click puts the landmark it asks for on the point "
-                     "under the mouse, N skips it, U (or Backspace) takes the last one back, "
-                     "Q (or Enter, or closing the window) saves, Esc cancels")
+    parser.epilog = (
+        "in the window: shift+click puts the landmark it asks for on the point "
+        "under the mouse, N skips it, U (or Backspace) takes the last one back, "
+        "Q (or Enter, or closing the window) saves, Esc cancels"
+    )
     parser.add_argument("input", type=Path, help="scan to pick on (PLY, PCD, ...)")
-    parser.add_argument("-o", "--output", type=Path, required=True, metavar="L.json",
-                        help="landmarks JSON to write")
-    parser.add_argument("--only", metavar="KEYS",
-                        help="comma-separated landmarks to ask for, in this order "
-                             "(fp1..fp13 or names like left_hand; default all 13)")
-    parser.add_argument("--start", type=Path, metavar="L.json",
-                        help="landmarks to start from (e.g. pcseg's own); a skip keeps them")
-    parser.add_argument("--size", default=None, metavar="WxH",
-                        help="window size in pixels (default 1280x900)")
+    parser.add_argument(
+        "-o", "--output", type=Path, required=True, metavar="L.json", help="landmarks JSON to write"
+    )
+    parser.add_argument(
+        "--only",
+        metavar="KEYS",
+        help="comma-separated landmarks to ask for, in this order "
+        "(fp1..fp13 or names like left_hand; default all 13)",
+    )
+    parser.add_argument(
+        "--start",
+        type=Path,
+        metavar="L.json",
+        help="landmarks to start from (e.g. pcseg's own); a skip keeps them",
+    )
+    parser.add_argument(
+        "--size", default=None, metavar="WxH", help="window size in pixels (default 1280x900)"
+    )
     parser.add_argument("--point-size", type=float, default=3.0, help="point size in pixels")
     parser.add_argument("--force", action="store_true", help="allow overwriting an input file")
 
@@ -72,10 +83,13 @@ def run(args: argparse.Namespace) -> int:
         return 1
     if not landmarks:
         raise InputError("no landmarks were picked; nothing written")
-    meta = {"source": "pcseg pick", "input": str(args.input),
-            "positions": "the clicked points of the scan, on its surface",
-            "picked": [k for k in LANDMARK_KEYS if k in indices],
-            "point_index": {k: indices[k] for k in LANDMARK_KEYS if k in indices}}
+    meta = {
+        "source": "pcseg pick",
+        "input": str(args.input),
+        "positions": "the clicked points of the scan, on its surface",
+        "picked": [k for k in LANDMARK_KEYS if k in indices],
+        "point_index": {k: indices[k] for k in LANDMARK_KEYS if k in indices},
+    }
     write_landmarks(output, landmarks, extra={"meta": meta})
     log.info("wrote %d landmarks to %s", len(landmarks), output)
     return 0

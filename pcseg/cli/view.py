@@ -18,31 +18,60 @@ log = logging.getLogger(__name__)
 
 
 def add_args(parser: argparse.ArgumentParser) -> None:
-    parser.epilog = ("keys in the window: P parts, H HKS ([ and ] change the scale), C the "
-                     "file's own colours, L landmarks on/off, Q quit; mouse: drag turns, "
-                     "ctrl+drag pans, wheel zooms")
+    parser.epilog = (
+        "keys in the window: P parts, H HKS ([ and ] change the scale), C the "
+        "file's own colours, L landmarks on/off, Q quit; mouse: drag turns, "
+        "ctrl+drag pans, wheel zooms"
+    )
     parser.add_argument("file", nargs="?", type=Path, help="scan or result to show (PLY, ...)")
-    parser.add_argument("--compare", nargs=2, type=Path, metavar=("A", "B"),
-                        help="show two results side by side with linked views "
-                             "(e.g. k-means beside pcseg, or truth beside a result)")
-    parser.add_argument("--landmarks", type=Path, metavar="L.json",
-                        help="landmarks to mark (of FILE, or of A with --compare); default: "
-                             "NAME.landmarks.json beside the file if there is one")
-    parser.add_argument("--landmarks-b", type=Path, metavar="L.json",
-                        help="landmarks of B with --compare")
+    parser.add_argument(
+        "--compare",
+        nargs=2,
+        type=Path,
+        metavar=("A", "B"),
+        help="show two results side by side with linked views "
+        "(e.g. k-means beside pcseg, or truth beside a result)",
+    )
+    parser.add_argument(
+        "--landmarks",
+        type=Path,
+        metavar="L.json",
+        help="landmarks to mark (of FILE, or of A with --compare); default: "
+        "NAME.landmarks.json beside the file if there is one",
+    )
+    parser.add_argument(
+        "--landmarks-b", type=Path, metavar="L.json", help="landmarks of B with --compare"
+    )
     parser.add_argument("--no-landmarks", action="store_true", help="start with landmarks hidden")
-    parser.add_argument("--mode", choices=("parts", "hks", "file"),
-                        help="initial colouring (default: parts; the file's colours when "
-                             "it has colours but no labels)")
-    parser.add_argument("--hks-scale", type=int, default=4, metavar="K",
-                        help="HKS time scale shown in HKS mode, 1 (finest) .. 8 (default 4)")
-    parser.add_argument("--screenshot", type=Path, metavar="PNG",
-                        help="write the view to PNG and exit, without showing a window")
-    parser.add_argument("--size", default=None, metavar="WxH",
-                        help="window size in pixels (default 1280x900; screenshots 1024x768)")
+    parser.add_argument(
+        "--mode",
+        choices=("parts", "hks", "file"),
+        help="initial colouring (default: parts; the file's colours when "
+        "it has colours but no labels)",
+    )
+    parser.add_argument(
+        "--hks-scale",
+        type=int,
+        default=4,
+        metavar="K",
+        help="HKS time scale shown in HKS mode, 1 (finest) .. 8 (default 4)",
+    )
+    parser.add_argument(
+        "--screenshot",
+        type=Path,
+        metavar="PNG",
+        help="write the view to PNG and exit, without showing a window",
+    )
+    parser.add_argument(
+        "--size",
+        default=None,
+        metavar="WxH",
+        help="window size in pixels (default 1280x900; screenshots 1024x768)",
+    )
     parser.add_argument("--point-size", type=float, default=3.0, help="point size in pixels")
-    parser.add_argument("--force", action="store_true",
-                        help="allow --screenshot to overwrite an input file")
+    parser.add_argument(
+        "--force", action="store_true", help="allow --screenshot to overwrite an input file"
+    )
 
 
 def parse_size(text: str | None, default: tuple[int, int]) -> tuple[int, int]:
@@ -103,8 +132,12 @@ def run(args: argparse.Namespace) -> int:
         inputs = paths + [m for m in marks if m is not None]
         check_output_path(args.screenshot, inputs, force=args.force)
     panes = [load_pane(p, m) for p, m in zip(paths, marks, strict=True)]
-    options = dict(mode=args.mode, point_size=args.point_size, hks_index=args.hks_scale - 1,
-                   show_landmarks=not args.no_landmarks)
+    options = dict(
+        mode=args.mode,
+        point_size=args.point_size,
+        hks_index=args.hks_scale - 1,
+        show_landmarks=not args.no_landmarks,
+    )
     if args.screenshot is not None:
         viewer.render(panes, screenshot=args.screenshot, size=size, **options)
     else:
