@@ -21,6 +21,10 @@ metres with +z up (see :mod:`pcseg.prepare`):
 4. *Torso.* The perineum is the lowest torso point equidistant from both
    feet; the neck the base of the narrowest ring below the head; the waist
    line point the centre of the narrowest torso slice between them.
+5. *The arms seen from the head* (:func:`arm_branches`). Below the armpits
+   the head's level sets split into a ring per free arm beside the torso's;
+   those branches survive a hand resting on the body, which the hand's own
+   rings do not.
 """
 
 from __future__ import annotations
@@ -519,7 +523,7 @@ def arm_branches(
     width: float = 2 * RING_STEP,
     depth: float = 0.8,
     min_nodes: int = 5,
-) -> np.ndarray:
+) -> tuple[np.ndarray, np.ndarray]:
     """The arms as branches of the head's wavefront: +1 left, -1 right, 0 elsewhere.
 
     Down from the neck the head's level sets are one ring round the
