@@ -43,6 +43,10 @@ __all__ = [
 #: parts cut by eq. 14 before the head/upper-torso split, in Table 2 order.
 LIMB_AND_TORSO_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 9)
 
+#: the head's half-width (with ears) as a share of its neck-to-crown length:
+#: about 0.35 on adults; shoulders are 0.6 and more out.
+HEAD_HALF_WIDTH = 0.45
+
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
 
@@ -293,7 +297,9 @@ def split_torso_by_sections(
     ----------
     points : (w, 3) float
     labels : (w,) int
-        Written: 9 below the waist plane, 11 above the neck plane, 10 between.
+        Written: 9 below the waist plane, 11 above the neck plane (within
+        ``HEAD_HALF_WIDTH`` of the neck-to-crown length from that axis; wider
+        points stay 0, for :func:`fill_unlabelled`), 10 between.
     remaining : (w,) bool
         Nodes to label; emptied.
     waist, neck, perineum, head_top : (3,) float
@@ -301,10 +307,16 @@ def split_torso_by_sections(
     axis = neck - perineum
     axis /= np.linalg.norm(axis)
     up_neck = head_top - neck
-    up_neck /= np.linalg.norm(up_neck)
+    up_neck = up_neck / np.linalg.norm(up_neck)
     below = (points - waist) @ axis < 0
     above = (points - neck) @ up_neck > 0
+    # the head and neck keep near their axis: what rises above the neck
+    # plane out at the side (a shoulder, when the head tilts) is left at 0
+    # for its neighbours (upper arm, upper torso) to claim
+    offset = points - neck
+    radial = np.linalg.norm(offset - np.outer(offset @ up_neck, up_neck), axis=1)
+    wide = radial >= HEAD_HALF_WIDTH * np.linalg.norm(head_top - neck)
     labels[remaining & below] = 9
-    labels[remaining & ~below & above] = 11
+    labels[remaining & ~below & above & ~wide] = 11
     labels[remaining & ~below & ~above] = 10
     remaining[:] = False

@@ -187,6 +187,27 @@ def test_torso_sections_cut_at_the_waist_and_neck_planes():
     assert np.all(labels[z > 1.5 + 1e-9] == 11)
 
 
+def test_a_shoulder_above_the_neck_plane_is_not_head():
+    from pcseg.peel import split_torso_by_sections
+
+    # the head tilts: the neck plane rises over one shoulder
+    neck, head_top = np.array([0, 0, 1.5]), np.array([0.1, 0, 1.78])
+    points = np.array([[0.05, 0, 1.7], [0.0, 0, 1.55], [0.2, 0, 1.47], [-0.2, 0, 1.45]])
+    labels = np.zeros(len(points), dtype=np.int64)
+    split_torso_by_sections(
+        points,
+        labels,
+        np.ones(len(points), bool),
+        waist=np.array([0, 0, 1.0]),
+        neck=neck,
+        perineum=np.array([0, 0, 0.8]),
+        head_top=head_top,
+    )
+    up_neck = (head_top - neck) / np.linalg.norm(head_top - neck)
+    assert (points[2] - neck) @ up_neck > 0  # one shoulder is above the plane
+    assert labels.tolist() == [11, 11, 0, 10]
+
+
 def test_a_confined_part_takes_only_its_allowed_nodes():
     """A hand resting on the torso: with the torso forbidden, part 1 stays on the arm."""
     points, graph, rings, head_top, expected = stick_figure()
