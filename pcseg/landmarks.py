@@ -570,29 +570,27 @@ def arm_branches(
         n, comp = csgraph.connected_components(graph[band][:, band], directed=False)
         sizes = np.bincount(comp, minlength=n)
         torso = int(np.argmax(sizes))
-        flat = points[band[comp == torso]] - points[band[comp == torso]].mean(axis=0)
+        torso_nodes = band[comp == torso]
+        flat = points[torso_nodes] - points[torso_nodes].mean(axis=0)
         flat -= np.outer(flat @ up, up)
         half = float(np.percentile(np.abs(flat @ left), 90))
-        pieces = [k for k in range(n) if k != torso and sizes[k] >= min_nodes]
+        # the other pieces big enough to be an arm's ring: nodes, sideways offset
+        pieces = {k: band[comp == k] for k in range(n) if k != torso and sizes[k] >= min_nodes}
+        offset = {k: (points[nodes].mean(axis=0) - neck) @ left for k, nodes in pieces.items()}
         for side in (1, -1):
             if ended[side]:
                 continue
             if last[side] is None:  # the branch starts beside the torso, on its side
-                lateral = [
-                    k
-                    for k in pieces
-                    if side * ((points[band[comp == k]].mean(axis=0) - neck) @ left) > 0.5 * half
-                ]
+                lateral = [k for k in pieces if side * offset[k] > 0.5 * half]
             else:  # and goes on where it was (the bands overlap)
-                lateral = [k for k in pieces if np.isin(band[comp == k], last[side]).any()]
+                lateral = [k for k, nodes in pieces.items() if np.isin(nodes, last[side]).any()]
             if not lateral:
                 if last[side] is not None:
                     misses[side] += 1
                     ended[side] = misses[side] >= 2
                 continue
-            k = max(lateral, key=lambda k: sizes[k])
-            nodes = band[comp == k]
+            nodes = pieces[max(lateral, key=lambda k: sizes[k])]
             out[nodes[out[nodes] == 0]] = side
             last[side], misses[side] = nodes, 0
-            torso_beside[band[comp == torso]] = True
+            torso_beside[torso_nodes] = True
     return out, torso_beside & (out == 0)

@@ -230,7 +230,10 @@ def _locate_and_peel(
                 slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
                 limbs[kind][slot] = node
                 fixed_sides[kind][slot] = key
-    distances = {node: geodesic_distances(graph, node) for kind in limbs for node in limbs[kind]}
+    # the refined tips' distances are at hand; only user tips need their own
+    distances = {int(t): d for t, d in zip(tips, tip_d, strict=True)}
+    for node in (n for kind in limbs for n in limbs[kind] if n not in distances):
+        distances[node] = geodesic_distances(graph, node)
     profiles = {
         kind: [limb_profile(work, distances[t], t, kind) for t in limbs[kind]] for kind in limbs
     }
@@ -277,7 +280,7 @@ def _locate_and_peel(
     )
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
-    d_head = geodesic_distances(graph, head_top)
+    d_head = distances[head_top]
     neck, neck_ring, neck_conf = neck_centre(work, d_head)
     positions["fp13"] = neck
     confidence["fp13"] = role_conf * neck_conf
@@ -316,14 +319,13 @@ def _locate_and_peel(
     )
     # and what they hold beside the torso is upper arm, wherever the rings
     # from the hand spilled across a contact
-    if len(neck_ring):
-        # the branch on the side of the arm named left (the user may have
-        # named the arms against the automatic sides)
-        named_left = 1 if (named["fp1"].root_centre - positions["fp13"]) @ left >= 0 else -1
-        for side, part in ((named_left, 2), (-named_left, 4)):
-            grow = remaining & (branch == side)
-            labels[grow] = part
-            remaining &= ~grow
+    # (the branch on the side of the arm named left: the user may have named
+    # the arms against the automatic sides)
+    named_left = 1 if (named["fp1"].root_centre - positions["fp13"]) @ left >= 0 else -1
+    for side, part in ((named_left, 2), (-named_left, 4)):
+        grow = remaining & (branch == side)
+        labels[grow] = part
+        remaining &= ~grow
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
