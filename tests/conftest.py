@@ -150,3 +150,15 @@ def run_cli(capfd):
         return code, out, err
 
     return run
+
+
+@pytest.fixture(scope="module")
+def xdisplay():
+    """A display for real windows: the session's own, or a private Xvfb per test module.
+
+    Yields the display name (``":N"``) the viewer tests pass to child processes.
+    """
+    from viewer.display import virtual_display
+
+    with virtual_display() as name:
+        yield name

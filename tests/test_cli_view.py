@@ -15,13 +15,6 @@ from pcseg.errors import InputError
 from pcseg.io import Scan, write_labelled, write_landmarks
 from pcseg.parts import BODY_PART_IDS, PALETTE
 from viewer.colouring import BACKGROUND_RGB, TEXT_RGB
-from viewer.display import virtual_display
-
-
-@pytest.fixture(scope="module")
-def xdisplay():
-    with virtual_display() as name:
-        yield name
 
 
 @pytest.fixture(scope="module")

@@ -25,7 +25,6 @@ from pcseg.parts import LANDMARK_KEYS, LANDMARK_NAMES
 from viewer import LandmarkPicker, Pane, PickWindow
 from viewer.camera import pick_point, project
 from viewer.colouring import MARKER_RGB, PENDING_RGB, TEXT_RGB
-from viewer.display import virtual_display
 from viewer.scene import WINDOW_ORIGIN
 
 SIZE = (800, 600)
@@ -67,12 +66,6 @@ def test_picker_refuses_bad_key_lists(keys):
 
 
 # ----------------------------------------------------------------------------- window
-
-
-@pytest.fixture(scope="module")
-def xdisplay():
-    with virtual_display() as name:
-        yield name
 
 
 @pytest.fixture(scope="module")

@@ -17,15 +17,11 @@ from pcseg.parts import BODY_PART_IDS, LANDMARK_KEYS, PALETTE
 from viewer import Pane, ViewerWindow, render
 from viewer.camera import project
 from viewer.colouring import BACKGROUND_RGB, MARKER_RGB, TEXT_RGB, UNLABELLED_RGB, colormap
-from viewer.display import virtual_display
 
 SIZE = (800, 600)
 
-
-@pytest.fixture(scope="module", autouse=True)
-def xdisplay():
-    with virtual_display() as name:
-        yield name
+#: every test here draws in a real window: on the shared private display
+pytestmark = pytest.mark.usefixtures("xdisplay")
 
 
 @pytest.fixture(scope="module")
