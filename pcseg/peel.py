@@ -32,6 +32,7 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "anchor_ring",
+    "claim_beyond_armholes",
     "peel",
     "peel_parts",
     "split_head",
@@ -46,6 +47,11 @@ LIMB_AND_TORSO_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 9)
 #: the head's half-width (with ears) as a share of its neck-to-crown length:
 #: about 0.35 on adults; shoulders are 0.6 and more out.
 HEAD_HALF_WIDTH = 0.45
+
+#: an underarm nearer the torso's axis than this share of the
+#: perineum-to-neck length is not at the torso's side (it slid down a contact
+#: onto the belly or the hands); adults' underarms are 0.2-0.3 out.
+MIN_UNDERARM_OFFSET = 0.15
 
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
@@ -320,3 +326,65 @@ def split_torso_by_sections(
     labels[remaining & ~below & above & ~wide] = 11
     labels[remaining & ~below & ~above] = 10
     remaining[:] = False
+
+
+def claim_beyond_armholes(
+    points: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    underarms: dict[int, tuple[np.ndarray, int]],
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    waist: np.ndarray,
+    left: np.ndarray,
+) -> None:
+    """Give what remains beyond each armhole to its upper arm, in place.
+
+    The armhole (the tailor's armscye) runs from the underarm up over the
+    shoulder, and seen from the front it is nearly parallel to the torso.
+    So the upper arm is also what lies beyond the plane through the
+    underarm that holds the torso axis (perineum to neck) and the front,
+    above the underarm and above the waist: the deltoid over the shoulder,
+    where the limb's rings stop short, and an arm pressed to the side,
+    which the hand's rings lose at the contact.
+
+    An underarm nearer the axis than ``MIN_UNDERARM_OFFSET`` of the
+    perineum-to-neck length is not at the torso's side; the other side's
+    plane, mirrored, stands in for it, and if neither is at the side
+    nothing is claimed.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        Written: the part id of each claimed node.
+    remaining : (w,) bool
+        Nodes that may be claimed; claimed nodes are removed.
+    underarms : dict
+        Upper-arm part id -> (underarm (3,) float, side): side is +1 for
+        the arm on the ``left`` side of the torso, -1 for the other.
+    perineum, neck, waist : (3,) float
+    left : (3,) float
+        Unit vector to the person's left.
+    """
+    axis = neck - perineum
+    length = float(np.linalg.norm(axis))
+    axis = axis / length
+    lateral = left - (left @ axis) * axis
+    lateral = lateral / np.linalg.norm(lateral)
+    offsets = {
+        part: float((xyz - perineum) @ (side * lateral)) / length
+        for part, (xyz, side) in underarms.items()
+    }
+    above_waist = (points - waist) @ axis > 0.0
+    for part, (xyz, side) in underarms.items():
+        offset = offsets[part]
+        if offset < MIN_UNDERARM_OFFSET:
+            others = [o for p, o in offsets.items() if p != part and o >= MIN_UNDERARM_OFFSET]
+            if not others:
+                continue
+            offset = others[0]
+        beyond = (points - perineum) @ (side * lateral) > offset * length
+        claim = remaining & above_waist & beyond & ((points - xyz) @ axis > 0.0)
+        labels[claim] = part
+        remaining &= ~claim

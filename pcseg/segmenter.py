@@ -29,7 +29,14 @@ from .landmarks import (
     waist_centre,
 )
 from .parts import BACKGROUND, LANDMARK_KEYS
-from .peel import anchor_ring, fill_unlabelled, peel_parts, split_head, split_torso_by_sections
+from .peel import (
+    anchor_ring,
+    claim_beyond_armholes,
+    fill_unlabelled,
+    peel_parts,
+    split_head,
+    split_torso_by_sections,
+)
 
 __all__ = ["Segmenter", "segment"]
 
@@ -336,6 +343,18 @@ def _locate_and_peel(
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
             work, torso_and_hips, positions["fp11"], positions["fp13"]
         )
+    # the armholes: what lies beyond them, over the shoulder and along an
+    # arm pressed to the side, is upper arm
+    claim_beyond_armholes(
+        work,
+        labels,
+        remaining,
+        {2: (positions["fp3"], named_left), 4: (positions["fp6"], -named_left)},
+        positions["fp11"],
+        positions["fp13"],
+        positions["fp12"],
+        left,
+    )
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
         split_torso_by_sections(

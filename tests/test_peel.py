@@ -240,3 +240,56 @@ def test_a_tip_peeled_with_its_limb_no_longer_bounds_the_next_limb():
         above = leg[points[leg, 2] > 0.6 + 1e-9]
         assert np.all(labels[below] == lower), x
         assert np.all(labels[above] == thigh), x
+
+
+def _torso_grid():
+    """Points on a vertical grid across a torso 0.7 m long (perineum 0.8, neck 1.5)."""
+    x, z = np.meshgrid(np.linspace(-0.3, 0.3, 13), np.linspace(0.8, 1.6, 17))
+    points = np.column_stack([x.ravel(), np.zeros(x.size), z.ravel()])
+    return points, np.zeros(len(points), dtype=np.int64), np.ones(len(points), dtype=bool)
+
+
+ARMHOLE_FRAME = dict(
+    perineum=np.array([0, 0, 0.8]),
+    neck=np.array([0, 0, 1.5]),
+    waist=np.array([0, 0, 1.1]),
+    left=np.array([1.0, 0, 0]),
+)
+
+
+def test_beyond_the_armhole_above_the_underarm_is_upper_arm():
+    from pcseg.peel import claim_beyond_armholes
+
+    points, labels, remaining = _torso_grid()
+    labels[:3], remaining[:3] = 6, False  # peeled before: not claimable
+    underarms = {2: (np.array([0.2, 0, 1.3]), 1), 4: (np.array([-0.15, 0, 1.35]), -1)}
+    claim_beyond_armholes(points, labels, remaining, underarms, **ARMHOLE_FRAME)
+    x, z = points[:, 0], points[:, 2]
+    left_arm = (x > 0.2 + 1e-9) & (z > 1.3 + 1e-9)
+    right_arm = (x < -0.15 - 1e-9) & (z > 1.35 + 1e-9)
+    assert left_arm.any() and right_arm.any()
+    assert np.array_equal(labels == 2, left_arm)
+    assert np.array_equal(labels == 4, right_arm)
+    assert np.array_equal(remaining, ~(left_arm | right_arm) & (labels != 6))
+    assert np.all(labels[:3] == 6)
+
+
+def test_an_underarm_off_the_torso_side_takes_the_mirrored_plane():
+    from pcseg.peel import claim_beyond_armholes
+
+    points, labels, remaining = _torso_grid()
+    # the right underarm slid down onto the belly; the left one is at the side
+    underarms = {2: (np.array([0.2, 0, 1.3]), 1), 4: (np.array([-0.02, 0, 0.9]), -1)}
+    claim_beyond_armholes(points, labels, remaining, underarms, **ARMHOLE_FRAME)
+    x, z = points[:, 0], points[:, 2]
+    # mirrored plane, and never below the waist
+    assert np.array_equal(labels == 4, (x < -0.2 - 1e-9) & (z > 1.1 + 1e-9))
+
+
+def test_no_armhole_plane_without_an_underarm_at_the_side():
+    from pcseg.peel import claim_beyond_armholes
+
+    points, labels, remaining = _torso_grid()
+    underarms = {2: (np.array([0.05, 0, 1.3]), 1), 4: (np.array([-0.02, 0, 0.9]), -1)}
+    claim_beyond_armholes(points, labels, remaining, underarms, **ARMHOLE_FRAME)
+    assert not labels.any() and remaining.all()
