@@ -74,6 +74,8 @@ MAX_LIMB_LENGTH = {"arm": 1.1, "leg": 1.4}
 #: meets the torso in a tilted ring (armpit first), a leg at the crotch only
 #: after the outer hip has started to spread, so nothing is taken back there.
 ROOT_BACKOFF = {"arm": 1.0, "leg": 0.0}
+#: the top of the limb over which its root radius is measured, metres.
+ROOT_RADIUS_SPAN = 0.10
 #: limb radii past the spreading onset where the part ends (its bound ring).
 BOUND_EXTEND = {"arm": -1.0, "leg": 0.7}
 
@@ -94,6 +96,9 @@ class LimbProfile:
         Geodesic distance from the tip to the root ring, metres.
     root_centre : (3,) float
         Centre of the root ring (shoulder or hip side).
+    root_radius : float
+        Median ring radius over the last ``ROOT_RADIUS_SPAN`` of the limb
+        before its root ring, metres.
     joint : (3,) float
         Elbow or knee centre.
     joint_from_bend : bool
@@ -108,6 +113,7 @@ class LimbProfile:
     bound_ring: np.ndarray
     root_distance: float
     root_centre: np.ndarray
+    root_radius: float
     joint: np.ndarray
     joint_from_bend: bool
     root_jump: float
@@ -205,6 +211,7 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
     far = min(onset + 5, len(rings.radii) - 1)
     root_jump = float(rings.radii[far] / limb_radius) if limb_radius > 0 else 1.0
     root_distance = float(rings.distance[root])
+    span_rings = int(round(ROOT_RADIUS_SPAN / RING_STEP))
     # the joint: a clear bend of the axis, else the anthropometric share
     lo, hi = int(0.35 * root), int(0.85 * root)
     span = max(2, int(0.08 / RING_STEP))
@@ -223,6 +230,7 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
         bound_ring=rings.members(bound),
         root_distance=root_distance,
         root_centre=_ring_centre(rings, root),
+        root_radius=float(np.nanmedian(rings.radii[max(1, root - span_rings) : root + 1])),
         joint=joint,
         joint_from_bend=from_bend,
         root_jump=root_jump,

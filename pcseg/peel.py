@@ -33,6 +33,7 @@ log = logging.getLogger(__name__)
 __all__ = [
     "anchor_ring",
     "claim_beyond_armholes",
+    "claim_limb_caps",
     "peel",
     "peel_parts",
     "split_head",
@@ -52,6 +53,10 @@ HEAD_HALF_WIDTH = 0.45
 #: perineum-to-neck length is not at the torso's side (it slid down a contact
 #: onto the belly or the hands); adults' underarms are 0.2-0.3 out.
 MIN_UNDERARM_OFFSET = 0.15
+
+#: a thigh's rounded top reaches this many of its radii from its root
+#: ring's centre (the hip joint's cap, over the groin crease).
+CAP_RADII = 1.5
 
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
@@ -386,5 +391,34 @@ def claim_beyond_armholes(
             offset = others[0]
         beyond = (points - perineum) @ (side * lateral) > offset * length
         claim = remaining & above_waist & beyond & ((points - xyz) @ axis > 0.0)
+        labels[claim] = part
+        remaining &= ~claim
+
+
+def claim_limb_caps(
+    points: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    caps: dict[int, tuple[np.ndarray, float]],
+) -> None:
+    """Give each limb the rounded top it ends in, in place.
+
+    A thigh does not end in a flat ring: its top is a cap round the hip
+    joint, and the groin crease and the hip's side rise above the ring
+    where the foot's rings start spreading. What remains within
+    ``CAP_RADII`` limb radii of the root ring's centre is the limb's.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        Written: the part id of each claimed node.
+    remaining : (w,) bool
+        Nodes that may be claimed; claimed nodes are removed.
+    caps : dict
+        Part id -> (root ring centre (3,) float, limb radius at the root).
+    """
+    for part, (centre, radius) in caps.items():
+        claim = remaining & (np.linalg.norm(points - centre, axis=1) < CAP_RADII * radius)
         labels[claim] = part
         remaining &= ~claim

@@ -32,6 +32,7 @@ from .parts import BACKGROUND, LANDMARK_KEYS
 from .peel import (
     anchor_ring,
     claim_beyond_armholes,
+    claim_limb_caps,
     fill_unlabelled,
     peel_parts,
     split_head,
@@ -342,6 +343,17 @@ def _locate_and_peel(
         torso_and_hips = remaining | (alive & np.isin(labels, (6, 8)))
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
             work, torso_and_hips, positions["fp11"], positions["fp13"]
+        )
+    # the thighs' rounded tops, over the groin crease and the hip's side
+    if "fp11" not in override:
+        claim_limb_caps(
+            work,
+            labels,
+            remaining,
+            {
+                part: (named[tip].root_centre, named[tip].root_radius)
+                for part, tip in ((6, "fp7"), (8, "fp9"))
+            },
         )
     # the armholes: what lies beyond them, over the shoulder and along an
     # arm pressed to the side, is upper arm

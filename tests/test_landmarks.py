@@ -71,6 +71,8 @@ def test_arm_root_is_where_the_rings_meet_the_torso(t_pose):
     assert not prof.joint_from_bend
     assert abs(prof.joint[2] - 1.4) < 0.03 and 0.35 < prof.joint[0] < 0.6
     assert prof.root_jump > 1.5
+    # the arm's radius at its top (0.045), not the torso's
+    assert 0.035 < prof.root_radius < 0.06
 
 
 def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():

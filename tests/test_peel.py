@@ -293,3 +293,16 @@ def test_no_armhole_plane_without_an_underarm_at_the_side():
     underarms = {2: (np.array([0.05, 0, 1.3]), 1), 4: (np.array([-0.02, 0, 0.9]), -1)}
     claim_beyond_armholes(points, labels, remaining, underarms, **ARMHOLE_FRAME)
     assert not labels.any() and remaining.all()
+
+
+def test_a_limb_cap_takes_what_remains_round_its_root_centre():
+    from pcseg.peel import CAP_RADII, claim_limb_caps
+
+    points, labels, remaining = _torso_grid()
+    labels[0], remaining[0] = 9, False  # peeled before: not claimable
+    centre, radius = np.array([0.1, 0, 0.9]), 0.06
+    claim_limb_caps(points, labels, remaining, {6: (centre, radius)})
+    near = np.linalg.norm(points - centre, axis=1) < CAP_RADII * radius
+    assert 1 < near.sum() < len(points) // 4
+    assert np.array_equal(labels == 6, near & (np.arange(len(points)) != 0))
+    assert np.array_equal(remaining, ~near & (np.arange(len(points)) != 0))
