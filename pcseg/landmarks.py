@@ -35,6 +35,7 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy import sparse
 from scipy.sparse import csgraph
+from scipy.spatial import cKDTree
 
 from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreading_onset
 
@@ -531,7 +532,7 @@ def arm_branches(
     width: float = 2 * RING_STEP,
     depth: float = 0.8,
     min_nodes: int = 5,
-) -> tuple[np.ndarray, np.ndarray]:
+) -> tuple[np.ndarray, np.ndarray, dict[int, int]]:
     """The arms as branches of the head's wavefront: +1 left, -1 right, 0 elsewhere.
 
     Down from the neck the head's level sets are one ring round the
@@ -565,12 +566,17 @@ def arm_branches(
     torso : (w,) bool
         The torso's ring of every band where an arm branch was found: not
         arm, whatever the hand's rings say.
+    armpits : dict
+        Side -> node: where each branch starts, the torso's node nearest
+        to it (the underarm, or the bottom of an arm's contact with the
+        torso).
     """
     out = np.zeros(len(points), dtype=np.int64)
     torso_beside = np.zeros(len(points), dtype=bool)
     last: dict[int, np.ndarray | None] = {1: None, -1: None}
     misses = {1: 0, -1: 0}
     ended = {1: False, -1: False}
+    armpits: dict[int, int] = {}
     for lo in np.arange(neck_distance + 2 * step, neck_distance + depth, step):
         band = np.flatnonzero((d_head >= lo) & (d_head < lo + width))
         if len(band) < 2 * min_nodes:
@@ -598,7 +604,10 @@ def arm_branches(
                     ended[side] = misses[side] >= 2
                 continue
             nodes = pieces[max(lateral, key=lambda k: sizes[k])]
+            if last[side] is None:  # the armpit: the torso's node nearest the new branch
+                gap = cKDTree(points[nodes]).query(points[torso_nodes])[0]
+                armpits[side] = int(torso_nodes[np.argmin(gap)])
             out[nodes[out[nodes] == 0]] = side
             last[side], misses[side] = nodes, 0
             torso_beside[torso_nodes] = True
-    return out, torso_beside & (out == 0)
+    return out, torso_beside & (out == 0), armpits

@@ -296,6 +296,24 @@ def _locate_and_peel(
     for key in override:
         confidence[key] = 1.0
 
+    # the head's wavefront sees the arms apart from the torso: its rings of
+    # the torso beside an arm are no arm, whatever the hand's rings say
+    branch, beside = np.zeros(len(work), dtype=np.int64), np.zeros(len(work), dtype=bool)
+    armpits = {}
+    if len(neck_ring):
+        branch, beside, armpits = arm_branches(
+            work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
+        )
+    # an underarm is found too low, never too high: the hand's rings spill
+    # where the arm touches the torso, the head's bands part a little below
+    # the armpit; of the two, the higher is the better
+    named_left = 1 if (named["fp1"].root_centre - positions["fp13"]) @ left >= 0 else -1
+    torso_axis = positions["fp13"] - positions["fp11"]
+    for key, side in (("fp3", named_left), ("fp6", -named_left)):
+        if key not in override and side in armpits:
+            if (work[armpits[side]] - positions[key]) @ torso_axis > 0:
+                positions[key] = work[armpits[side]]
+
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
     labels = np.full(len(work), BACKGROUND, dtype=np.int64)
@@ -307,13 +325,6 @@ def _locate_and_peel(
         for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
         if len(named[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
-    # the head's wavefront sees the arms apart from the torso: its rings of
-    # the torso beside an arm are no arm, whatever the hand's rings say
-    branch, beside = np.zeros(len(work), dtype=np.int64), np.zeros(len(work), dtype=bool)
-    if len(neck_ring):
-        branch, beside = arm_branches(
-            work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
-        )
     confine = {part: ~beside for part in (1, 2, 3, 4)}
     peel_parts(
         graph,
@@ -329,7 +340,6 @@ def _locate_and_peel(
     # from the hand spilled across a contact
     # (the branch on the side of the arm named left: the user may have named
     # the arms against the automatic sides)
-    named_left = 1 if (named["fp1"].root_centre - positions["fp13"]) @ left >= 0 else -1
     for side, part in ((named_left, 2), (-named_left, 4)):
         grow = remaining & (branch == side)
         labels[grow] = part

@@ -120,7 +120,7 @@ def test_arm_branches_are_the_arms_beside_the_torso(body, request):
     d_head = geodesic_distances(graph, top)
     neck = np.array([0.0, 0.0, 1.45])
     near_neck = np.abs(points[:, 2] - 1.45) < 0.015
-    side, beside = arm_branches(
+    side, beside, armpits = arm_branches(
         points, graph, d_head, neck, float(np.median(d_head[near_neck])), np.array([1.0, 0, 0]), UP
     )
     segments = SEGMENTS[5:] if body == "t_pose" else HANDS_ON_HIPS[5:]
@@ -144,3 +144,11 @@ def test_arm_branches_are_the_arms_beside_the_torso(body, request):
             upper = _axis_distance(points, *segments[0 if sign < 0 else 2][:2]) < radius
             upper &= points[:, 2] < 1.3  # below the armpit
             assert found[upper].mean() > 0.6, sign
+        # the branch starts under the arm, on the torso's side: at the
+        # armpit (z = 1.355) on hands_on_hips; the T-pose's bands, which
+        # start from the arm tops at the test's neck height, reach the torso
+        # only lower down
+        armpit = points[armpits[sign]]
+        assert abs(armpit[0] - sign * 0.15) < 0.03, (body, sign)
+        low = 1.3 if body == "hands_on_hips" else 1.1
+        assert low < armpit[2] < 1.4, (body, sign)
