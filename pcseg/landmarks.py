@@ -51,6 +51,7 @@ __all__ = [
     "waist_centre",
     "JOINT_SHARE",
     "arm_branches",
+    "distal_axis_point",
 ]
 
 log = logging.getLogger(__name__)
@@ -119,6 +120,14 @@ class LimbProfile:
     joint_from_bend: bool
     root_jump: float
     rings: Rings = field(repr=False)
+
+
+def distal_axis_point(profile: LimbProfile) -> np.ndarray:
+    """A point on the distal bone's axis: the ring centre halfway to the joint; (3,) float."""
+    centres = profile.rings.centres
+    valid = np.flatnonzero(np.isfinite(centres[:, 0]))
+    joint_ring = valid[np.argmin(np.linalg.norm(centres[valid] - profile.joint, axis=1))]
+    return centres[valid[np.argmin(np.abs(valid - joint_ring // 2))]]
 
 
 def refine_tips(

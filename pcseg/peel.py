@@ -34,6 +34,7 @@ __all__ = [
     "anchor_ring",
     "claim_beyond_armholes",
     "claim_limb_caps",
+    "split_limb_at_joint",
     "peel",
     "peel_parts",
     "split_head",
@@ -422,3 +423,43 @@ def claim_limb_caps(
         claim = remaining & (np.linalg.norm(points - centre, axis=1) < CAP_RADII * radius)
         labels[claim] = part
         remaining &= ~claim
+
+
+def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distance of ``points`` (n, 3) to the segment ``a``-``b``; (n,) float."""
+    ab = b - a
+    t = np.clip((points - a) @ ab / max(float(ab @ ab), 1e-12), 0.0, 1.0)
+    return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
+
+
+def split_limb_at_joint(
+    points: np.ndarray,
+    labels: np.ndarray,
+    parts: tuple[int, int],
+    bones: tuple[np.ndarray, np.ndarray, np.ndarray],
+) -> None:
+    """Share a limb's two parts out again by the bone each point is nearest, in place.
+
+    Equation 14 cuts the distal part at a level set of the tip's geodesic
+    distance, which leans at the joint: from the toes the back of the knee
+    is farther than its front, so the calf's top goes to the thigh and the
+    kneecap to the shank. Nearest bone cuts through the joint instead,
+    square to a straight limb and along the bisector of a bent one.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        Relabelled where it holds either part.
+    parts : (distal, proximal) part ids
+    bones : (distal point, joint, proximal point), each (3,) float
+        A point on the distal bone's axis (mid-shank), the joint centre
+        and the limb's root centre.
+    """
+    distal, proximal = parts
+    far, joint, root = bones
+    limb = np.flatnonzero((labels == distal) | (labels == proximal))
+    nearer_distal = _segment_distance(points[limb], far, joint) <= _segment_distance(
+        points[limb], joint, root
+    )
+    labels[limb] = np.where(nearer_distal, distal, proximal)

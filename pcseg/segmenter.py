@@ -21,6 +21,7 @@ from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     arm_branches,
     choose_body_tips,
+    distal_axis_point,
     facing_direction,
     limb_profile,
     neck_centre,
@@ -36,6 +37,7 @@ from .peel import (
     fill_unlabelled,
     peel_parts,
     split_head,
+    split_limb_at_joint,
     split_torso_by_sections,
 )
 
@@ -354,6 +356,11 @@ def _locate_and_peel(
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
             work, torso_and_hips, positions["fp11"], positions["fp13"]
         )
+    # knees cut through the joint, not along the foot's leaning level set
+    for tip, parts, knee in (("fp7", (5, 6), "fp8"), ("fp9", (7, 8), "fp10")):
+        prof = named[tip]
+        bones = (distal_axis_point(prof), positions[knee], prof.root_centre)
+        split_limb_at_joint(work, labels, parts, bones)
     # the thighs' rounded tops, over the groin crease and the hip's side
     if "fp11" not in override:
         claim_limb_caps(

@@ -6,6 +6,7 @@ import pytest
 from pcseg.geodesic import geodesic_distances, geodesic_graph
 from pcseg.landmarks import (
     arm_branches,
+    distal_axis_point,
     facing_direction,
     limb_profile,
     neck_centre,
@@ -73,6 +74,10 @@ def test_arm_root_is_where_the_rings_meet_the_torso(t_pose):
     assert prof.root_jump > 1.5
     # the arm's radius at its top (0.045), not the torso's
     assert 0.035 < prof.root_radius < 0.06
+    # a point on the forearm's axis, halfway from the hand to the elbow
+    mid = distal_axis_point(prof)
+    assert abs(mid[2] - 1.4) < 0.02 and abs(mid[1]) < 0.02
+    assert prof.joint[0] < mid[0] < points[tip, 0]
 
 
 def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():

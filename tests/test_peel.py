@@ -306,3 +306,26 @@ def test_a_limb_cap_takes_what_remains_round_its_root_centre():
     assert 1 < near.sum() < len(points) // 4
     assert np.array_equal(labels == 6, near & (np.arange(len(points)) != 0))
     assert np.array_equal(remaining, ~near & (np.arange(len(points)) != 0))
+
+
+def test_a_bent_limb_is_split_through_its_joint():
+    from pcseg.peel import split_limb_at_joint
+
+    # a knee bent at 90 degrees: shank up the z axis, thigh along x
+    rng = np.random.default_rng(0)
+    shank = np.column_stack(
+        [rng.uniform(-0.05, 0.05, 300), np.zeros(300), rng.uniform(0, 0.4, 300)]
+    )
+    thigh = np.column_stack([rng.uniform(0, 0.4, 300), np.zeros(300), rng.uniform(0.35, 0.45, 300)])
+    points = np.vstack([shank, thigh, [[0.0, 0.0, 1.0]]])
+    labels = np.r_[np.where(points[:600, 2] < 0.3, 5, 6), 10]  # a leaning cut, and torso
+    knee = np.array([0.0, 0, 0.4])
+    split_limb_at_joint(
+        points, labels, (5, 6), (np.array([0, 0, 0.2]), knee, np.array([0.4, 0, 0.4]))
+    )
+    rel = points[:600] - knee
+    # the bisector plane through the knee: shank below it, thigh beyond it
+    on_shank = rel[:, 0] + rel[:, 2] < 0
+    assert np.array_equal(labels[:600] == 5, on_shank)
+    assert np.array_equal(labels[:600] == 6, ~on_shank)
+    assert labels[600] == 10  # other parts are left alone
