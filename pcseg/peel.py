@@ -341,7 +341,6 @@ def claim_beyond_armholes(
     underarms: dict[int, tuple[np.ndarray, int]],
     perineum: np.ndarray,
     neck: np.ndarray,
-    waist: np.ndarray,
     left: np.ndarray,
 ) -> None:
     """Give what remains beyond each armhole to its upper arm, in place.
@@ -350,7 +349,7 @@ def claim_beyond_armholes(
     shoulder, and seen from the front it is nearly parallel to the torso.
     So the upper arm is also what lies beyond the plane through the
     underarm that holds the torso axis (perineum to neck) and the front,
-    above the underarm and above the waist: the deltoid over the shoulder,
+    above the underarm: the deltoid over the shoulder,
     where the limb's rings stop short, and an arm pressed to the side,
     which the hand's rings lose at the contact.
 
@@ -369,7 +368,7 @@ def claim_beyond_armholes(
     underarms : dict
         Upper-arm part id -> (underarm (3,) float, side): side is +1 for
         the arm on the ``left`` side of the torso, -1 for the other.
-    perineum, neck, waist : (3,) float
+    perineum, neck : (3,) float
     left : (3,) float
         Unit vector to the person's left.
     """
@@ -382,7 +381,6 @@ def claim_beyond_armholes(
         part: float((xyz - perineum) @ (side * lateral)) / length
         for part, (xyz, side) in underarms.items()
     }
-    above_waist = (points - waist) @ axis > 0.0
     for part, (xyz, side) in underarms.items():
         offset = offsets[part]
         if offset < MIN_UNDERARM_OFFSET:
@@ -391,7 +389,7 @@ def claim_beyond_armholes(
                 continue
             offset = others[0]
         beyond = (points - perineum) @ (side * lateral) > offset * length
-        claim = remaining & above_waist & beyond & ((points - xyz) @ axis > 0.0)
+        claim = remaining & beyond & ((points - xyz) @ axis > 0.0)
         labels[claim] = part
         remaining &= ~claim
 

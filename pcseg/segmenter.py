@@ -346,6 +346,18 @@ def _locate_and_peel(
         grow = remaining & (branch == side)
         labels[grow] = part
         remaining &= ~grow
+    # the armholes: what lies beyond them, over the shoulder and along an
+    # arm pressed to the side, is upper arm (and out of the
+    # waist's girths)
+    claim_beyond_armholes(
+        work,
+        labels,
+        remaining,
+        {2: (positions["fp3"], named_left), 4: (positions["fp6"], -named_left)},
+        positions["fp11"],
+        positions["fp13"],
+        left,
+    )
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
@@ -372,18 +384,6 @@ def _locate_and_peel(
                 for part, tip in ((6, "fp7"), (8, "fp9"))
             },
         )
-    # the armholes: what lies beyond them, over the shoulder and along an
-    # arm pressed to the side, is upper arm
-    claim_beyond_armholes(
-        work,
-        labels,
-        remaining,
-        {2: (positions["fp3"], named_left), 4: (positions["fp6"], -named_left)},
-        positions["fp11"],
-        positions["fp13"],
-        positions["fp12"],
-        left,
-    )
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
         split_torso_by_sections(

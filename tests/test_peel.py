@@ -252,7 +252,6 @@ def _torso_grid():
 ARMHOLE_FRAME = dict(
     perineum=np.array([0, 0, 0.8]),
     neck=np.array([0, 0, 1.5]),
-    waist=np.array([0, 0, 1.1]),
     left=np.array([1.0, 0, 0]),
 )
 
@@ -279,11 +278,11 @@ def test_an_underarm_off_the_torso_side_takes_the_mirrored_plane():
 
     points, labels, remaining = _torso_grid()
     # the right underarm slid down onto the belly; the left one is at the side
-    underarms = {2: (np.array([0.2, 0, 1.3]), 1), 4: (np.array([-0.02, 0, 0.9]), -1)}
+    underarms = {2: (np.array([0.2, 0, 1.3]), 1), 4: (np.array([-0.02, 0, 1.05]), -1)}
     claim_beyond_armholes(points, labels, remaining, underarms, **ARMHOLE_FRAME)
     x, z = points[:, 0], points[:, 2]
-    # mirrored plane, and never below the waist
-    assert np.array_equal(labels == 4, (x < -0.2 - 1e-9) & (z > 1.1 + 1e-9))
+    # the mirrored plane, above the underarm
+    assert np.array_equal(labels == 4, (x < -0.2 - 1e-9) & (z > 1.05 + 1e-9))
 
 
 def test_no_armhole_plane_without_an_underarm_at_the_side():
