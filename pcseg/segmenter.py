@@ -306,10 +306,12 @@ def _locate_and_peel(
         branch, beside, armpits = arm_branches(
             work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
         )
+    # the side of the arm named left, against the other arm's root (one
+    # root alone can sit across the midline: a hand on the opposite thigh)
+    named_left = 1 if (named["fp1"].root_centre - named["fp4"].root_centre) @ left >= 0 else -1
     # an underarm is found too low, never too high: the hand's rings spill
     # where the arm touches the torso, the head's bands part a little below
     # the armpit; of the two, the higher is the better
-    named_left = 1 if (named["fp1"].root_centre - positions["fp13"]) @ left >= 0 else -1
     torso_axis = positions["fp13"] - positions["fp11"]
     for key, side in (("fp3", named_left), ("fp6", -named_left)):
         if key not in override and side in armpits:
