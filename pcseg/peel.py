@@ -349,9 +349,9 @@ def claim_beyond_armholes(
     shoulder, and seen from the front it is nearly parallel to the torso.
     So the upper arm is also what lies beyond the plane through the
     underarm that holds the torso axis (perineum to neck) and the front,
-    above the underarm: the deltoid over the shoulder,
-    where the limb's rings stop short, and an arm pressed to the side,
-    which the hand's rings lose at the contact.
+    above the underarm: the deltoid over the shoulder, where the limb's
+    rings stop short, and an arm pressed to the side, which the hand's
+    rings lose at the contact.
 
     An underarm nearer the axis than ``MIN_UNDERARM_OFFSET`` of the
     perineum-to-neck length is not at the torso's side; the other side's
