@@ -52,6 +52,7 @@ __all__ = [
     "JOINT_SHARE",
     "arm_branches",
     "distal_axis_point",
+    "higher_underarm",
 ]
 
 log = logging.getLogger(__name__)
@@ -128,6 +129,29 @@ def distal_axis_point(profile: LimbProfile) -> np.ndarray:
     valid = np.flatnonzero(np.isfinite(centres[:, 0]))
     joint_ring = valid[np.argmin(np.linalg.norm(centres[valid] - profile.joint, axis=1))]
     return centres[valid[np.argmin(np.abs(valid - joint_ring // 2))]]
+
+
+def higher_underarm(
+    underarm: np.ndarray, armpit: np.ndarray, perineum: np.ndarray, neck: np.ndarray
+) -> np.ndarray:
+    """The better of two underarm estimates that both err low; (3,) float.
+
+    The limb root's underarm sinks where the hand's rings spill across a
+    contact; the arm branch's start (:func:`arm_branches`) sits a little
+    below the armpit, where the head's bands part. The higher along the
+    torso axis (perineum to neck) is nearer, unless it is not below the neck
+    base: a branch that starts above it did not start at an armpit.
+
+    Parameters
+    ----------
+    underarm, armpit : (3,) float
+        The limb root's underarm and where the arm branch starts.
+    perineum, neck : (3,) float
+    """
+    axis = neck - perineum
+    if (armpit - underarm) @ axis > 0 > (armpit - neck) @ axis:
+        return armpit
+    return underarm
 
 
 def refine_tips(

@@ -23,6 +23,7 @@ from .landmarks import (
     choose_body_tips,
     distal_axis_point,
     facing_direction,
+    higher_underarm,
     limb_profile,
     neck_centre,
     perineum_node,
@@ -309,16 +310,12 @@ def _locate_and_peel(
     # the side of the arm named left, against the other arm's root (one
     # root alone can sit across the midline: a hand on the opposite thigh)
     named_left = 1 if (named["fp1"].root_centre - named["fp4"].root_centre) @ left >= 0 else -1
-    # an underarm is found too low, never too high: the hand's rings spill
-    # where the arm touches the torso, the head's bands part a little below
-    # the armpit; of the two, the higher is the better. A branch that
-    # starts above the neck base did not start at an armpit.
-    torso_axis = positions["fp13"] - positions["fp11"]
+    # the underarms: the limb roots' or where the arm branches start
     for key, side in (("fp3", named_left), ("fp6", -named_left)):
         if key not in override and side in armpits:
-            pit = work[armpits[side]]
-            if (pit - positions[key]) @ torso_axis > 0 > (pit - positions["fp13"]) @ torso_axis:
-                positions[key] = pit
+            positions[key] = higher_underarm(
+                positions[key], work[armpits[side]], positions["fp11"], positions["fp13"]
+            )
 
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}

@@ -8,6 +8,7 @@ from pcseg.landmarks import (
     arm_branches,
     distal_axis_point,
     facing_direction,
+    higher_underarm,
     limb_profile,
     neck_centre,
     waist_centre,
@@ -157,3 +158,13 @@ def test_arm_branches_are_the_arms_beside_the_torso(body, request):
         assert abs(armpit[0] - sign * 0.15) < 0.03, (body, sign)
         low = 1.3 if body == "hands_on_hips" else 1.1
         assert low < armpit[2] < 1.4, (body, sign)
+
+
+def test_the_higher_underarm_wins_unless_above_the_neck():
+    perineum, neck = np.array([0, 0, 0.8]), np.array([0, 0, 1.5])
+    spilled, pit = np.array([0.15, 0, 1.0]), np.array([0.17, 0, 1.3])
+    assert np.array_equal(higher_underarm(spilled, pit, perineum, neck), pit)
+    assert np.array_equal(higher_underarm(pit, spilled, perineum, neck), pit)
+    # a branch that starts at the shoulder's top, above the neck base
+    shoulder_top = np.array([0.15, 0, 1.52])
+    assert np.array_equal(higher_underarm(spilled, shoulder_top, perineum, neck), spilled)
