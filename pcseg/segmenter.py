@@ -348,8 +348,7 @@ def _locate_and_peel(
         labels[grow] = part
         remaining &= ~grow
     # the armholes: what lies beyond them, over the shoulder and along an
-    # arm pressed to the side, is upper arm (and out of the
-    # waist's girths)
+    # arm pressed to the side, is upper arm (and out of the waist's girths)
     claim_beyond_armholes(
         work,
         labels,
