@@ -79,6 +79,8 @@ MAX_LIMB_LENGTH = {"arm": 1.1, "leg": 1.4}
 ROOT_BACKOFF = {"arm": 1.0, "leg": 0.0}
 #: the top of the limb over which its root radius is measured, metres.
 ROOT_RADIUS_SPAN = 0.10
+#: a spreading that shrinks back below this share of its peak is a bent joint.
+RELAPSE = 0.7
 #: limb radii past the spreading onset where the part ends (its bound ring).
 BOUND_EXTEND = {"arm": -1.0, "leg": 0.7}
 
@@ -230,7 +232,7 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
     """
     rings = level_set_rings(points, distance, RING_STEP, MAX_LIMB_LENGTH[kind])
     start = int(MIN_ROOT_DISTANCE[kind] / RING_STEP)
-    onset = spreading_onset(rings.radii, RING_STEP, start)
+    onset = spreading_onset(rings.radii, RING_STEP, start, relapse=RELAPSE)
     if onset is None:  # no clear torso: take the ring where the radius grows most
         grow = np.diff(np.nan_to_num(rings.radii, nan=0.0))
         onset = (

@@ -147,6 +147,8 @@ def spreading_onset(
     slope: float = 0.3,
     half_width: int = 2,
     sustain: int = 3,
+    relapse: float | None = None,
+    relapse_span: int = 10,
 ) -> int | None:
     """First ring from ``start`` on where the rings start spreading like a disc.
 
@@ -168,6 +170,12 @@ def spreading_onset(
         Radius growth per unit distance that counts as spreading.
     half_width : int
     sustain : int
+    relapse : float, optional
+        A spreading whose radius falls back below ``relapse`` times its peak
+        within ``relapse_span`` rings of the onset is a bent joint (the
+        wavefront rounding a knee or elbow), not the torso: the search goes on
+        past it.
+    relapse_span : int
 
     Returns
     -------
@@ -182,5 +190,18 @@ def spreading_onset(
     for i in range(max(start, h), b - h):
         run = run + 1 if np.isfinite(grow[i]) and grow[i] > slope else 0
         if run == sustain:
-            return i - sustain + 1
+            onset = i - sustain + 1
+            if relapse is None or not _relapses(r[onset : onset + relapse_span], relapse):
+                return onset
+            run = 0
     return None
+
+
+def _relapses(radii: np.ndarray, ratio: float) -> bool:
+    """Whether the radius falls below ``ratio`` times its peak after the peak."""
+    if not np.any(np.isfinite(radii)):
+        return False
+    peak = int(np.nanargmax(radii))
+    after = radii[peak:]
+    after = after[np.isfinite(after)]
+    return bool(len(after) and after.min() < ratio * radii[peak])

@@ -3,7 +3,7 @@
 import numpy as np
 import pytest
 
-from pcseg.levelsets import bend_angles, first_jump, level_set_rings
+from pcseg.levelsets import bend_angles, first_jump, level_set_rings, spreading_onset
 
 
 def tube_then_ball(step=0.005):
@@ -57,3 +57,14 @@ def test_bend_angle_of_an_elbow():
     angles = bend_angles(bent, 2)
     assert np.nanargmax(angles) == 4
     assert np.degrees(np.nanmax(angles)) == pytest.approx(90.0, abs=1e-6)
+
+
+def test_a_spreading_that_shrinks_back_is_a_joint_not_the_torso():
+    # a limb of radius 5 cm; rings fan out round a bent knee (rings 20-26) and
+    # narrow again on the thigh; from ring 34 on they spread onto the torso
+    radii = np.full(60, 0.05)
+    radii[20:27] = [0.06, 0.075, 0.09, 0.10, 0.11, 0.11, 0.10]
+    radii[27:34] = 0.065
+    radii[34:] = 0.065 + 0.5 * 0.02 * np.arange(1, 27)
+    assert spreading_onset(radii, 0.02, 5) in (19, 20)
+    assert spreading_onset(radii, 0.02, 5, relapse=0.7) in (33, 34)
