@@ -18,9 +18,10 @@ metres with +z up (see :mod:`pcseg.prepare`):
    ankles, which gives the facing direction, and the person's left is
    ``up x front``. A limb's side is the side of its root, not of its tip, so
    crossed arms keep their names.
-4. *Torso.* The perineum is the lowest torso point equidistant from both
-   feet; the neck the base of the narrowest ring below the head; the waist
-   line point the centre of the narrowest torso slice between them.
+4. *Torso.* The perineum is where the two feet's wavefronts meet (the
+   lowest point of the crotch); the neck the base of the narrowest ring
+   below the head; the waist line point the centre of the narrowest torso
+   slice between them.
 5. *The arms seen from the head* (:func:`arm_branches`). Below the armpits
    the head's level sets split into a ring per free arm beside the torso's;
    those branches survive a hand resting on the body, which the hand's own
@@ -81,6 +82,8 @@ ROOT_BACKOFF = {"arm": 1.0, "leg": 0.0}
 ROOT_RADIUS_SPAN = 0.10
 #: a spreading that shrinks back below this share of its peak is a bent joint.
 RELAPSE = 0.7
+#: metres of foot-to-foot geodesic length over the shortest that the crotch may lie at.
+PERINEUM_SLACK = 0.2
 #: limb radii past the spreading onset where the part ends (its bound ring).
 BOUND_EXTEND = {"arm": -1.0, "leg": 0.7}
 
@@ -341,7 +344,12 @@ def perineum_node(
     tolerance: float = 0.03,
     hips: tuple | None = None,
 ) -> int:
-    """The crotch: the lowest torso point equally far from both feet.
+    """The crotch: where the two feet's wavefronts meet, at its lowest.
+
+    Among the torso points equally far from both feet, those on a nearly
+    shortest foot-to-foot path (within ``PERINEUM_SLACK`` of it) are the
+    crotch's; the lowest of them is the perineum. The lowest equidistant
+    point alone can be a hand hanging between the legs.
 
     Parameters
     ----------
@@ -375,9 +383,12 @@ def perineum_node(
     mid = torso & (gap < tolerance)
     if not mid.any():
         mid = torso if torso.any() else finite
-    height = points @ up
     idx = np.flatnonzero(mid)
-    return int(idx[np.argmin(height[idx])])
+    # where the two feet's wavefronts meet first, not a hand hanging lower
+    reach = d_left[idx] + d_right[idx]
+    idx = idx[reach <= reach.min() + PERINEUM_SLACK]
+    height = points[idx] @ up
+    return int(idx[np.argmin(height)])
 
 
 def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:

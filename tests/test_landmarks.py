@@ -11,6 +11,7 @@ from pcseg.landmarks import (
     higher_underarm,
     limb_profile,
     neck_centre,
+    perineum_node,
     waist_centre,
 )
 from pcseg.prepare import prepare_scan
@@ -79,6 +80,22 @@ def test_arm_root_is_where_the_rings_meet_the_torso(t_pose):
     mid = distal_axis_point(prof)
     assert abs(mid[2] - 1.4) < 0.02 and abs(mid[1]) < 0.02
     assert prof.joint[0] < mid[0] < points[tip, 0]
+
+
+def test_the_crotch_is_where_the_feet_meet_not_a_lower_hand():
+    # an arm hangs in front of the body, in its midplane, to below the crotch:
+    # its hand is as far from one foot as from the other, and lower
+    hanging = SEGMENTS[:5] + [((0, -0.14, 1.3), (0, -0.3, 0.6), 0.04)]
+    points = _working_set(hanging, 7)
+    graph = geodesic_graph(points)
+    feet = [
+        int(np.argmin(np.where(side, points[:, 2], np.inf)))
+        for side in (points[:, 0] < 0, points[:, 0] > 0)
+    ]
+    d_left, d_right = (geodesic_distances(graph, f) for f in feet)
+    node = perineum_node(points, d_left, d_right, 0.6, 0.6, UP)
+    # the torso's bottom is at z = 0.8, between the legs' tops
+    assert np.linalg.norm(points[node] - np.array([0.0, 0.0, 0.8])) < 0.06, points[node]
 
 
 def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():
