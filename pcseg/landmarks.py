@@ -21,7 +21,8 @@ metres with +z up (see :mod:`pcseg.prepare`):
 4. *Torso.* The perineum is where the two feet's wavefronts meet (the
    lowest point of the crotch); the neck the base of the narrowest ring
    below the head; the waist line point the centre of the narrowest torso
-   slice between them.
+   slice between them. A leg's root is sought again past the crotch when
+   the rings fanning round a bent knee were taken for it.
 5. *The arms seen from the head* (:func:`arm_branches`). Below the armpits
    the head's level sets split into a ring per free arm beside the torso's;
    those branches survive a hand resting on the body, which the hand's own
@@ -217,7 +218,13 @@ def tip_thickness(
     return np.asarray(out)
 
 
-def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) -> LimbProfile:
+def limb_profile(
+    points: np.ndarray,
+    distance: np.ndarray,
+    tip: int,
+    kind: str,
+    min_root_distance: float | None = None,
+) -> LimbProfile:
     """Root and joint of one limb from the rings around its tip.
 
     Parameters
@@ -228,13 +235,18 @@ def limb_profile(points: np.ndarray, distance: np.ndarray, tip: int, kind: str) 
         Geodesic distance from ``tip``.
     tip : int
     kind : {"arm", "leg"}
+    min_root_distance : float, optional
+        Metres from the tip before which no root is searched; defaults to
+        ``MIN_ROOT_DISTANCE[kind]``.
 
     Returns
     -------
     profile : LimbProfile
     """
     rings = level_set_rings(points, distance, RING_STEP, MAX_LIMB_LENGTH[kind])
-    start = int(MIN_ROOT_DISTANCE[kind] / RING_STEP)
+    if min_root_distance is None:
+        min_root_distance = MIN_ROOT_DISTANCE[kind]
+    start = int(min_root_distance / RING_STEP)
     onset = spreading_onset(rings.radii, RING_STEP, start, relapse=RELAPSE)
     if onset is None:  # no clear torso: take the ring where the radius grows most
         grow = np.diff(np.nan_to_num(rings.radii, nan=0.0))

@@ -46,6 +46,9 @@ __all__ = ["Segmenter", "segment"]
 
 log = logging.getLogger(__name__)
 
+#: share of the foot-to-crotch geodesic distance before which no leg root is sought
+LEG_ROOT_REACH = 0.8
+
 UP = np.array([0.0, 0.0, 1.0])
 
 #: below this median landmark confidence the result is flagged as doubtful.
@@ -291,6 +294,15 @@ def _locate_and_peel(
     )
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])
+    # a leg's root is no nearer its foot than the crotch: rings fanning out
+    # round a bent knee look like the torso's, so search again past them
+    crotch = nearest(override["fp11"]) if "fp11" in override else per
+    for tip_key, joint_key in (("fp7", "fp8"), ("fp9", "fp10")):
+        prof = named[tip_key]
+        reach = LEG_ROOT_REACH * float(distances[prof.tip][crotch])
+        if prof.root_distance < reach:
+            named[tip_key] = prof = limb_profile(work, distances[prof.tip], prof.tip, "leg", reach)
+            positions[joint_key] = prof.joint
     d_head = distances[head_top]
     neck, neck_ring, neck_conf = neck_centre(work, d_head)
     positions["fp13"] = neck

@@ -98,6 +98,32 @@ def test_the_crotch_is_where_the_feet_meet_not_a_lower_hand():
     assert np.linalg.norm(points[node] - np.array([0.0, 0.0, 0.8])) < 0.06, points[node]
 
 
+def _squatting_leg(side):
+    """Thigh forward and down to a knee at 50 cm, shin down to the ankle, foot forward."""
+    x = side * 0.1
+    return [
+        ((x, 0, 0.88), (x, -0.4, 0.5), 0.075),
+        ((x, -0.4, 0.5), (x, -0.34, 0.08), 0.05),
+        ((x, -0.34, 0.05), (x, -0.52, 0.05), 0.04),
+    ]
+
+
+def test_a_squatting_leg_has_its_root_past_the_knee_when_sought_past_the_crotch():
+    points = _working_set(SEGMENTS[:3] + _squatting_leg(-1) + _squatting_leg(1), 8)
+    graph = geodesic_graph(points)
+    toes = [int(np.argmin(np.where(points[:, 0] * s > 0, points[:, 1], np.inf))) for s in (1, -1)]
+    d_toe = [geodesic_distances(graph, t) for t in toes]
+    # the rings fan out round the bent knee as if it were the torso
+    knee_root = limb_profile(points, d_toe[0], toes[0], "leg")
+    assert knee_root.root_centre[2] < 0.6
+    crotch = perineum_node(points, *d_toe, knee_root.root_distance, knee_root.root_distance, UP)
+    assert np.linalg.norm(points[crotch] - np.array([0, 0, 0.8])) < 0.06
+    leg = limb_profile(points, d_toe[0], toes[0], "leg", 0.8 * d_toe[0][crotch])
+    # the root at the hip, the knee at the bend
+    assert leg.root_centre[2] > 0.75 and abs(leg.root_centre[1]) < 0.12
+    assert np.linalg.norm(leg.joint - np.array([0.1, -0.4, 0.5])) < 0.06, leg.joint
+
+
 def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():
     points = _working_set(NECK, 6)
     graph = geodesic_graph(points)
