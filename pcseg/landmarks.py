@@ -68,6 +68,10 @@ JOINT_SHARE = {"arm": 0.58, "leg": 0.665}
 #: a limb axis that turns by more than this (radians) is bent at that ring.
 BEND_THRESHOLD = np.radians(30.0)
 
+#: the shares of the tip-to-root length searched for the joint's bend, past
+#: the wrist's or the ankle's (0.25 and 0.22 of it, same sources)
+BEND_WINDOW = {"arm": (0.35, 0.85), "leg": (0.45, 0.85)}
+
 RING_STEP = 0.02  # metres
 #: geodesic metres between a hand candidate and either foot (two foot lengths).
 FOOT_CLEARANCE = 0.5
@@ -264,7 +268,7 @@ def limb_profile(
     root_distance = float(rings.distance[root])
     span_rings = int(round(ROOT_RADIUS_SPAN / RING_STEP))
     # the joint: a clear bend of the axis, else the anthropometric share
-    lo, hi = int(0.35 * root), int(0.85 * root)
+    lo, hi = (int(share * root) for share in BEND_WINDOW[kind])
     span = max(2, int(0.08 / RING_STEP))
     angles = bend_angles(rings.centres[: root + 1], span)
     window = angles[lo : hi + 1] if hi > lo else np.array([])

@@ -124,6 +124,18 @@ def test_a_squatting_leg_has_its_root_past_the_knee_when_sought_past_the_crotch(
     assert np.linalg.norm(leg.joint - np.array([0.1, -0.4, 0.5])) < 0.06, leg.joint
 
 
+def test_a_straight_leg_has_its_knee_above_the_ankle_bend():
+    # long feet pointing forward: the leg's axis turns by 90 degrees at the ankle
+    feet = [((s * 0.12, 0, 0.06), (s * 0.12, -0.28, 0.04), 0.045) for s in (-1, 1)]
+    points = _working_set(SEGMENTS + feet, 9)
+    toe = int(np.argmin(np.where(points[:, 0] > 0, points[:, 1], np.inf)))
+    leg = limb_profile(points, geodesic_distances(geodesic_graph(points), toe), toe, "leg")
+    assert leg.root_centre[2] > 0.75
+    # no bend past the ankle: the knee at the anthropometric share, on the leg's axis
+    assert not leg.joint_from_bend
+    assert 0.35 < leg.joint[2] < 0.6 and abs(leg.joint[1]) < 0.03
+
+
 def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():
     points = _working_set(NECK, 6)
     graph = geodesic_graph(points)
