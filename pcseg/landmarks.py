@@ -13,7 +13,9 @@ metres with +z up (see :mod:`pcseg.prepare`):
    (:mod:`pcseg.levelsets`): the ring radius jumps where the limb joins the
    torso (its root: underarm, crotch), and the axis bends at the elbow or
    knee; a straight limb puts the joint at its anthropometric share of the
-   tip-to-root length.
+   tip-to-root length. A hand resting on the body spills its rings there;
+   its elbow is then on the ring one forearm's length from the hand
+   (:func:`elbow_at_reach`).
 3. *Left and right.* Feet point forward: the toe tips lie in front of the
    ankles, which gives the facing direction, and the person's left is
    ``up x front``. A limb's side is the side of its root, not of its tip, so
@@ -55,6 +57,9 @@ __all__ = [
     "arm_branches",
     "distal_axis_point",
     "higher_underarm",
+    "elbow_at_reach",
+    "FOREARM_SHARE",
+    "TORSO_SHARE",
 ]
 
 log = logging.getLogger(__name__)
@@ -64,6 +69,10 @@ log = logging.getLogger(__name__)
 #: hand 0.108 + forearm 0.146 over + upper arm 0.186; leg = foot-to-ankle
 #: 0.12 + shank 0.246 over + thigh to crotch 0.185.
 JOINT_SHARE = {"arm": 0.58, "leg": 0.665}
+#: hand tip to elbow, as a share of stature (hand 0.108 + forearm 0.146).
+FOREARM_SHARE = 0.254
+#: neck base to crotch, as a share of stature (about 0.84 down to 0.47).
+TORSO_SHARE = 0.37
 
 #: a limb axis that turns by more than this (radians) is bent at that ring.
 BEND_THRESHOLD = np.radians(30.0)
@@ -673,3 +682,50 @@ def arm_branches(
             last[side], misses[side] = nodes, 0
             torso_beside[torso_nodes] = True
     return out, torso_beside & (out == 0), armpits
+
+
+def elbow_at_reach(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    d_hand: np.ndarray,
+    reach: float,
+    underarm: np.ndarray,
+    width: float = 2 * RING_STEP,
+    min_nodes: int = 5,
+) -> np.ndarray | None:
+    """The elbow as the hand's ring ``reach`` away, on the piece nearest the underarm.
+
+    A hand resting on the body spills its rings onto whatever it touches,
+    so they no longer show where the arm meets the torso; the forearm's own
+    ring at the forearm's length is still there, beside the pieces that
+    spilled (the other hand, a thigh), and nearest the arm's own underarm.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    graph : (w, w) sparse matrix
+    d_hand : (w,) float
+        Geodesic distance from the hand's tip.
+    reach : float
+        Tip-to-elbow length, metres.
+    underarm : (3,) float
+    width : float
+        Ring width, metres.
+    min_nodes : int
+        Smaller pieces of the ring are ignored.
+
+    Returns
+    -------
+    elbow : (3,) float or None
+        Centre of that piece of the ring; None when the ring is empty.
+    """
+    band = np.flatnonzero(np.abs(d_hand - reach) < 0.5 * width)
+    if len(band) < min_nodes:
+        return None
+    n, comp = csgraph.connected_components(graph[band][:, band], directed=False)
+    sizes = np.bincount(comp, minlength=n)
+    pieces = [band[comp == k] for k in range(n) if sizes[k] >= min_nodes]
+    if not pieces:
+        return None
+    centres = [points[nodes].mean(axis=0) for nodes in pieces]
+    return centres[int(np.argmin([np.linalg.norm(c - underarm) for c in centres]))]

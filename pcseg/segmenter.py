@@ -19,9 +19,12 @@ from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
 from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
+    FOREARM_SHARE,
+    TORSO_SHARE,
     arm_branches,
     choose_body_tips,
     distal_axis_point,
+    elbow_at_reach,
     facing_direction,
     higher_underarm,
     limb_profile,
@@ -48,6 +51,9 @@ log = logging.getLogger(__name__)
 
 #: share of the foot-to-crotch geodesic distance before which no leg root is sought
 LEG_ROOT_REACH = 0.8
+#: limb radii between a hand's root-ring centre and its underarm beyond which
+#: the hand's rings spilled at a contact (a free arm's root is beside it)
+SPILLED_ROOT_OFFSET = 3.0
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -329,6 +335,22 @@ def _locate_and_peel(
                 positions[key], work[armpits[side]], positions["fp11"], positions["fp13"]
             )
 
+    # a hand resting on the body spills its rings at the contact: its root
+    # then lies far from the underarm, and its elbow (a bend or a share of
+    # too short a root distance) is wrong too. The hand's ring at the
+    # forearm's length, scaled by the torso, holds the elbow instead
+    stature = float(np.linalg.norm(positions["fp13"] - positions["fp11"])) / TORSO_SHARE
+    spilled_elbows = {}
+    for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5")):
+        prof = named[tip_key]
+        offset = float(np.linalg.norm(prof.root_centre - positions[under_key]))
+        if joint_key in override or offset <= SPILLED_ROOT_OFFSET * prof.root_radius:
+            continue
+        elbow = elbow_at_reach(
+            work, graph, distances[prof.tip], FOREARM_SHARE * stature, positions[under_key]
+        )
+        if elbow is not None:
+            spilled_elbows[tip_key] = elbow
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
     labels = np.full(len(work), BACKGROUND, dtype=np.int64)
@@ -370,6 +392,18 @@ def _locate_and_peel(
         positions["fp13"],
         left,
     )
+    # the arms whose hand spilled were peeled with their first elbow, whose
+    # short ball spreads least across the contact; their two parts are now
+    # shared out by bone at the elbow found from the forearm's length
+    for tip_key, parts, under_key, joint_key in (
+        ("fp1", (1, 2), "fp3", "fp2"),
+        ("fp4", (3, 4), "fp6", "fp5"),
+    ):
+        if tip_key in spilled_elbows:
+            positions[joint_key] = spilled_elbows[tip_key]
+            confidence[joint_key] = 0.7 * confidence[tip_key]
+            bones = (work[named[tip_key].tip], positions[joint_key], positions[under_key])
+            split_limb_at_joint(work, labels, parts, bones)
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]

@@ -7,6 +7,7 @@ from pcseg.geodesic import geodesic_distances, geodesic_graph
 from pcseg.landmarks import (
     arm_branches,
     distal_axis_point,
+    elbow_at_reach,
     facing_direction,
     higher_underarm,
     limb_profile,
@@ -134,6 +135,22 @@ def test_a_straight_leg_has_its_knee_above_the_ankle_bend():
     # no bend past the ankle: the knee at the anthropometric share, on the leg's axis
     assert not leg.joint_from_bend
     assert 0.35 < leg.joint[2] < 0.6 and abs(leg.joint[1]) < 0.03
+
+
+def test_a_hand_resting_on_the_hip_finds_its_elbow_at_the_forearm_length():
+    # the arm hangs with its hand against the hip, where the leg meets the torso
+    arm = [((0.22, 0, 1.42), (0.25, 0, 1.12), 0.045), ((0.25, 0, 1.12), (0.2, 0, 0.84), 0.04)]
+    points = _working_set(SEGMENTS[:5] + arm, 10)
+    graph = geodesic_graph(points)
+    tip = int(np.argmin(np.linalg.norm(points - np.array([0.21, 0, 0.8]), axis=1)))
+    d_hand = geodesic_distances(graph, tip)
+    # the hand's rings spill onto the hip: its root is there, not at the shoulder
+    spilled = limb_profile(points, d_hand, tip, "arm")
+    assert spilled.root_centre[2] < 1.0
+    # the ring one forearm (tip to elbow, 32 cm) from the hand is round the elbow
+    elbow = elbow_at_reach(points, graph, d_hand, 0.32, np.array([0.17, 0, 1.35]))
+    assert np.linalg.norm(elbow - np.array([0.25, 0, 1.12])) < 0.05, elbow
+    assert elbow_at_reach(points, graph, d_hand, 5.0, np.zeros(3)) is None
 
 
 def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():
