@@ -442,7 +442,9 @@ def split_limb_at_joint(
     distance, which leans at the joint: from the toes the back of the knee
     is farther than its front, so the calf's top goes to the thigh and the
     kneecap to the shank. Nearest bone cuts through the joint instead,
-    square to a straight limb and along the bisector of a bent one.
+    square to a straight limb and along the bisector of a bent one. It also
+    moves the cut to a joint found after the peeling (an arm's elbow found
+    from the forearm's length).
 
     Parameters
     ----------
@@ -451,8 +453,9 @@ def split_limb_at_joint(
         Relabelled where it holds either part.
     parts : (distal, proximal) part ids
     bones : (distal point, joint, proximal point), each (3,) float
-        A point on the distal bone's axis (mid-shank), the joint centre
-        and the limb's root centre.
+        A point on the distal bone's axis (mid-shank, or the hand's tip),
+        the joint centre, and the limb's root (the hip's root-ring centre,
+        or the underarm).
     """
     distal, proximal = parts
     far, joint, root = bones
