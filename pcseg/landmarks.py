@@ -60,6 +60,10 @@ __all__ = [
     "elbow_at_reach",
     "FOREARM_SHARE",
     "TORSO_SHARE",
+    "HAND_REFINE_LIMIT",
+    "MIN_UNDERARM_HEIGHT",
+    "elbow_on_branch",
+    "mirror_misplaced_underarms",
 ]
 
 log = logging.getLogger(__name__)
@@ -80,6 +84,13 @@ BEND_THRESHOLD = np.radians(30.0)
 #: the shares of the tip-to-root length searched for the joint's bend, past
 #: the wrist's or the ankle's (0.25 and 0.22 of it, same sources)
 BEND_WINDOW = {"arm": (0.35, 0.85), "leg": (0.45, 0.85)}
+
+#: metres a hand's tip may move to its extremity proper: the back of the
+#: hand lies less than a hand's length (0.108 of stature) from the fingertip.
+HAND_REFINE_LIMIT = 0.15
+#: an underarm lower than this share of the perineum-to-neck axis is not at
+#: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
+MIN_UNDERARM_HEIGHT = 0.5
 
 RING_STEP = 0.02  # metres
 #: geodesic metres between a hand candidate and either foot (two foot lengths).
@@ -174,7 +185,11 @@ def higher_underarm(
 
 
 def refine_tips(
-    graph: sparse.csr_matrix, tips: np.ndarray, tip_distances: np.ndarray, radius: float = 0.25
+    graph: sparse.csr_matrix,
+    tips: np.ndarray,
+    tip_distances: np.ndarray,
+    radius: float = 0.25,
+    max_move: np.ndarray | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Move each tip to the extremity proper: the point of its neighbourhood farthest from the body.
 
@@ -191,6 +206,11 @@ def refine_tips(
         Geodesic distances from each tip.
     radius : float
         Metres around each tip searched.
+    max_move : (t,) float, optional
+        Metres a tip may move at most; a tip whose farthest point lies
+        farther stays where it is. A hand resting on the hip is nearer the
+        body's centre than its own forearm (the contact is a shortcut), so
+        its farthest point runs up the forearm to the edge of the search.
 
     Returns
     -------
@@ -207,7 +227,10 @@ def refine_tips(
     for t in range(len(tips)):
         near = np.flatnonzero(tip_distances[t] < radius)
         far = np.where(np.isfinite(from_centre[near]), from_centre[near], -np.inf)
-        refined.append(int(near[np.argmax(far)]) if len(near) else int(tips[t]))
+        best = int(near[np.argmax(far)]) if len(near) else int(tips[t])
+        if max_move is not None and tip_distances[t][best] > max_move[t]:
+            best = int(tips[t])
+        refined.append(best)
     refined = np.asarray(refined, dtype=np.int64)
     return refined, csgraph.dijkstra(graph, directed=False, indices=refined)
 
@@ -641,6 +664,10 @@ def arm_branches(
         Side -> node: where each branch starts, the torso's node nearest
         to it (the underarm, or the bottom of an arm's contact with the
         torso).
+    axes : dict
+        Side -> (b, 3) float: the centre of the branch's piece in each band
+        it was found in, from the armpit down: the arm's axis as the head's
+        wavefront sees it.
     """
     out = np.zeros(len(points), dtype=np.int64)
     torso_beside = np.zeros(len(points), dtype=bool)
@@ -648,6 +675,7 @@ def arm_branches(
     misses = {1: 0, -1: 0}
     ended = {1: False, -1: False}
     armpits: dict[int, int] = {}
+    axes: dict[int, list] = {1: [], -1: []}
     for lo in np.arange(neck_distance + 2 * step, neck_distance + depth, step):
         band = np.flatnonzero((d_head >= lo) & (d_head < lo + width))
         if len(band) < 2 * min_nodes:
@@ -681,7 +709,9 @@ def arm_branches(
             out[nodes[out[nodes] == 0]] = side
             last[side], misses[side] = nodes, 0
             torso_beside[torso_nodes] = True
-    return out, torso_beside & (out == 0), armpits
+            axes[side].append(points[nodes].mean(axis=0))
+    axes_out = {side: np.asarray(centres).reshape(-1, 3) for side, centres in axes.items()}
+    return out, torso_beside & (out == 0), armpits, axes_out
 
 
 def elbow_at_reach(
@@ -729,3 +759,100 @@ def elbow_at_reach(
         return None
     centres = [points[nodes].mean(axis=0) for nodes in pieces]
     return centres[int(np.argmin([np.linalg.norm(c - underarm) for c in centres]))]
+
+
+def elbow_on_branch(
+    axis: np.ndarray,
+    hand_distance: np.ndarray,
+    reach: float,
+    span: int = 4,
+    tolerance: float = 0.6,
+) -> np.ndarray | None:
+    """The elbow where the head's arm branch bends, or where it ends.
+
+    Seen from the head, the arm's axis runs from the armpit down the upper
+    arm and turns at the elbow, whatever the hand rests on; a branch that
+    stops short, where the forearm lies on the body, ends at the elbow.
+
+    Parameters
+    ----------
+    axis : (b, 3) float
+        The branch's axis points, from the armpit down (``arm_branches``).
+    hand_distance : (b,) float
+        Geodesic distance from the hand's tip to each axis point.
+    reach : float
+        Tip-to-elbow length expected, metres.
+    span : int
+        Axis points either side over which the bend is measured.
+    tolerance : float
+        The branch's end is the elbow only if its distance from the hand lies
+        within ``tolerance`` and ``1 / tolerance`` times ``reach`` (else the
+        branch ran down the whole arm, or stopped at the shoulder).
+
+    Returns
+    -------
+    elbow : (3,) float or None
+        The bend (turning by more than ``BEND_THRESHOLD``) if there is one,
+        else the plausible end, else None.
+    """
+    if len(axis) > 2 * span:
+        angles = np.nan_to_num(bend_angles(axis, span), nan=0.0)
+        if angles.max() > BEND_THRESHOLD:
+            return axis[int(np.argmax(angles))].copy()
+    if len(axis) >= 3 and tolerance * reach <= hand_distance[-1] <= reach / tolerance:
+        return axis[-1].copy()
+    return None
+
+
+def mirror_misplaced_underarms(
+    underarms: dict[str, np.ndarray],
+    sides: dict[str, int],
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    left: np.ndarray,
+    min_offset: float,
+    min_height: float = MIN_UNDERARM_HEIGHT,
+) -> dict[str, np.ndarray]:
+    """Replace an underarm that cannot be one by its partner mirrored across the body.
+
+    An underarm from a hand's rings that spilled at a contact can lie on the
+    knee (a hand resting on it) or across the chest. It is misplaced if it
+    lies lower than ``min_height`` of the perineum-to-neck axis, or nearer
+    that axis's midplane, on its own side, than ``min_offset`` of its length.
+
+    Parameters
+    ----------
+    underarms : dict
+        Key -> (3,) float, the two underarms.
+    sides : dict
+        Key -> +1 (the person's left) or -1: the side each belongs on.
+    perineum, neck : (3,) float
+    left : (3,) float
+        The person's left (unit).
+    min_offset, min_height : float
+        Shares of the perineum-to-neck length.
+
+    Returns
+    -------
+    underarms : dict
+        The same keys; a misplaced one is its partner's mirror image when
+        the partner is not misplaced too.
+    """
+    axis = neck - perineum
+    length = float(np.linalg.norm(axis))
+    if length == 0:
+        return dict(underarms)
+    axis = axis / length
+    lateral = left - (left @ axis) * axis
+    lateral /= np.linalg.norm(lateral)
+    placed = {
+        key: float((xyz - perineum) @ axis) >= min_height * length
+        and sides[key] * float((xyz - neck) @ lateral) >= min_offset * length
+        for key, xyz in underarms.items()
+    }
+    out = dict(underarms)
+    for key, other in zip(underarms, list(underarms)[::-1], strict=True):
+        if not placed[key] and placed[other]:
+            offset = float((underarms[other] - neck) @ lateral)
+            out[key] = underarms[other] - 2.0 * offset * lateral
+    return out

@@ -322,7 +322,7 @@ def _locate_and_peel(
     branch, beside = np.zeros(len(work), dtype=np.int64), np.zeros(len(work), dtype=bool)
     armpits = {}
     if len(neck_ring):
-        branch, beside, armpits = arm_branches(
+        branch, beside, armpits, _ = arm_branches(
             work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
         )
     # the side of the arm named left, against the other arm's root (one

@@ -8,11 +8,14 @@ from pcseg.landmarks import (
     arm_branches,
     distal_axis_point,
     elbow_at_reach,
+    elbow_on_branch,
     facing_direction,
     higher_underarm,
     limb_profile,
+    mirror_misplaced_underarms,
     neck_centre,
     perineum_node,
+    refine_tips,
     waist_centre,
 )
 from pcseg.prepare import prepare_scan
@@ -198,7 +201,7 @@ def test_arm_branches_are_the_arms_beside_the_torso(body, request):
     d_head = geodesic_distances(graph, top)
     neck = np.array([0.0, 0.0, 1.45])
     near_neck = np.abs(points[:, 2] - 1.45) < 0.015
-    side, beside, armpits = arm_branches(
+    side, beside, armpits, _ = arm_branches(
         points, graph, d_head, neck, float(np.median(d_head[near_neck])), np.array([1.0, 0, 0]), UP
     )
     segments = SEGMENTS[5:] if body == "t_pose" else HANDS_ON_HIPS[5:]
@@ -240,3 +243,78 @@ def test_the_higher_underarm_wins_unless_above_the_neck():
     # a branch that starts at the shoulder's top, above the neck base
     shoulder_top = np.array([0.15, 0, 1.52])
     assert np.array_equal(higher_underarm(spilled, shoulder_top, perineum, neck), spilled)
+
+
+def _hands_on_hips_branches(hands_on_hips):
+    points, graph = hands_on_hips
+    top = int(np.argmax(points[:, 2]))
+    d_head = geodesic_distances(graph, top)
+    near_neck = np.abs(points[:, 2] - 1.45) < 0.015
+    return arm_branches(
+        points,
+        graph,
+        d_head,
+        np.array([0.0, 0, 1.45]),
+        float(np.median(d_head[near_neck])),
+        np.array([1.0, 0, 0]),
+        UP,
+    )
+
+
+def test_the_head_s_arm_branch_bends_at_the_elbow_of_a_hand_on_the_hip(hands_on_hips):
+    points, graph = hands_on_hips
+    axes = _hands_on_hips_branches(hands_on_hips)[3]
+    for sign in (1, -1):
+        axis = axes[sign]
+        # from the armpit down
+        assert axis[0][2] > 1.3 and np.all(sign * axis[:, 0] > 0.1), sign
+        hand = int(np.argmin(np.linalg.norm(points - [sign * 0.19, 0, 1.0], axis=1)))
+        d_hand = geodesic_distances(graph, hand)
+        along = d_hand[[int(np.argmin(np.linalg.norm(points - c, axis=1))) for c in axis]]
+        elbow = elbow_on_branch(axis, along, 0.3)
+        assert np.linalg.norm(elbow - [sign * 0.42, 0, 1.18]) < 0.06, (sign, elbow)
+
+
+def test_a_straight_branch_gives_its_end_as_elbow_only_at_a_forearm_s_reach():
+    axis = np.column_stack([np.full(20, 0.2), np.zeros(20), np.linspace(1.4, 1.02, 20)])
+    hand_distance = np.linspace(0.7, 0.3, 20)
+    assert np.allclose(elbow_on_branch(axis, hand_distance, 0.3), axis[-1])
+    # a branch that ran down to the hand (or stopped at the shoulder) holds no elbow
+    assert elbow_on_branch(axis, hand_distance - 0.25, 0.3) is None
+    assert elbow_on_branch(axis, hand_distance + 0.4, 0.3) is None
+    assert elbow_on_branch(axis[:2], hand_distance[:2], 0.3) is None
+
+
+def test_a_hand_on_the_hip_keeps_its_tip_on_the_hand(hands_on_hips):
+    points, graph = hands_on_hips
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    top = int(np.argmax(points[:, 2]))
+    tips = np.array([top, near([-0.19, 0, 1.03]), near([0.19, 0, 1.03]), near([-0.1, 0, 0])])
+    tips = np.append(tips, near([0.1, 0, 0]))
+    d = geodesic_distances(graph, tips)
+    # the body's centre is nearer the hand than its elbow: unlimited, the
+    # tip runs up the forearm
+    free, _ = refine_tips(graph, tips, d)
+    assert d[1][free[1]] > 0.15
+    limit = np.array([np.inf, 0.15, 0.15, np.inf, np.inf])
+    kept, _ = refine_tips(graph, tips, d, max_move=limit)
+    assert np.all(d[[1, 2], kept[[1, 2]]] <= 0.15)
+    assert np.linalg.norm(points[kept[1]] - [-0.19, 0, 1.02]) < 0.08
+    assert np.array_equal(kept[[0, 3, 4]], free[[0, 3, 4]])
+
+
+def test_a_misplaced_underarm_takes_its_partner_s_place_mirrored():
+    perineum, neck, left = np.array([0, 0, 0.8]), np.array([0, 0, 1.5]), np.array([1.0, 0, 0])
+    sides = {"fp3": 1, "fp6": -1}
+    good = {"fp3": np.array([0.18, 0.02, 1.3]), "fp6": np.array([-0.17, 0.0, 1.31])}
+    same = mirror_misplaced_underarms(good, sides, perineum, neck, left, 0.15)
+    assert all(np.array_equal(same[k], good[k]) for k in good)
+    # on the knee (too low), or across the chest (on the other side)
+    for wrong in (np.array([-0.2, 0.3, 0.6]), np.array([0.05, 0.05, 1.3])):
+        out = mirror_misplaced_underarms({**good, "fp6": wrong}, sides, perineum, neck, left, 0.15)
+        assert np.allclose(out["fp6"], [-0.18, 0.02, 1.3])
+        assert np.array_equal(out["fp3"], good["fp3"])
+    # with both misplaced there is nothing to mirror
+    both = {"fp3": np.array([0.2, 0, 0.6]), "fp6": np.array([-0.2, 0, 0.6])}
+    out = mirror_misplaced_underarms(both, sides, perineum, neck, left, 0.15)
+    assert all(np.array_equal(out[k], both[k]) for k in both)

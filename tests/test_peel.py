@@ -2,8 +2,9 @@
 
 import numpy as np
 from scipy import sparse
+from scipy.sparse import csgraph
 
-from pcseg.peel import anchor_ring, fill_unlabelled, peel, peel_parts
+from pcseg.peel import anchor_ring, fill_unlabelled, peel, peel_parts, within_detour
 
 STEP = 0.01
 
@@ -328,3 +329,24 @@ def test_a_bent_limb_is_split_through_its_joint():
     assert np.array_equal(labels[:600] == 5, on_shank)
     assert np.array_equal(labels[:600] == 6, ~on_shank)
     assert labels[600] == 10  # other parts are left alone
+
+
+def test_the_detour_ellipse_keeps_the_forearm_and_leaves_the_touched_thigh():
+    points, graph, rings, _, expected = stick_figure()
+    # the left hand rests on the left thigh: one contact edge, 5 cm long
+    hand = int(rings["fp1"][0])
+    thigh = int(np.argmin(np.linalg.norm(points - [0.1, 0, 0.7], axis=1)))
+    graph = graph.tolil()
+    graph[hand, thigh] = graph[thigh, hand] = 0.05
+    graph = graph.tocsr()
+    inside = within_detour(graph, rings["fp1"], rings["fp2"], 0.04)
+    forearm = expected == 1
+    assert inside[forearm].all()
+    # past the elbow only what half the slack reaches (there and back), and
+    # nothing across the contact
+    assert (inside & ~forearm).sum() <= 2
+    assert not inside[expected == 6].any()
+    # equation 14's ball round the hand, as far as the elbow, takes the thigh too
+    d_hand = csgraph.dijkstra(graph, directed=False, indices=hand)
+    ball = d_hand < d_hand[rings["fp2"][0]]
+    assert ball[expected == 6].sum() > 20
