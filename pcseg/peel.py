@@ -32,7 +32,7 @@ log = logging.getLogger(__name__)
 
 __all__ = [
     "anchor_ring",
-    "within_detour",
+    "detour",
     "claim_beyond_armholes",
     "claim_limb_caps",
     "split_limb_at_joint",
@@ -91,31 +91,27 @@ def anchor_ring(
     return np.asarray(sorted(ring), dtype=np.int64)
 
 
-def within_detour(
-    graph: sparse.csr_matrix, start: np.ndarray, end: np.ndarray, slack: float
-) -> np.ndarray:
-    """Nodes on a path from ``start`` to ``end`` at most ``slack`` longer than the shortest.
+def detour(graph: sparse.csr_matrix, start: np.ndarray, end: np.ndarray) -> np.ndarray:
+    """How much longer than the shortest a path from ``start`` to ``end`` through each node is.
 
-    A geodesic ellipse: a limb segment between its two landmarks, without
-    what lies beside its far end (a thigh under a resting hand), which
-    equation 14's ball round one landmark takes too.
+    Its sublevel sets are geodesic ellipses: a limb segment between its two
+    landmarks, without what lies beside its far end (a thigh under a resting
+    hand), which equation 14's ball round one landmark takes too.
 
     Parameters
     ----------
     graph : (w, w) sparse matrix
     start, end : (s,) int and (e,) int
         Nodes of the two landmarks (a tip, or a joint's anchor ring).
-    slack : float
-        Metres.
 
     Returns
     -------
-    inside : (w,) bool
+    excess : (w,) float
+        Metres; ``inf`` where a node is cut off from either end.
     """
     from_start = csgraph.dijkstra(graph, directed=False, indices=start, min_only=True)
     from_end = csgraph.dijkstra(graph, directed=False, indices=end, min_only=True)
-    shortest = float(np.min(from_start[end]))
-    return from_start + from_end <= shortest + slack
+    return from_start + from_end - float(np.min(from_start[end]))
 
 
 def _main_piece(graph: sparse.csr_matrix, alive: np.ndarray) -> np.ndarray:

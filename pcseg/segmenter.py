@@ -20,14 +20,17 @@ from .features import DEFAULT_TARGET_POINTS, detect_features
 from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
+    HAND_REFINE_LIMIT,
     TORSO_SHARE,
     arm_branches,
     choose_body_tips,
     distal_axis_point,
     elbow_at_reach,
+    elbow_on_branch,
     facing_direction,
     higher_underarm,
     limb_profile,
+    mirror_misplaced_underarms,
     neck_centre,
     perineum_node,
     refine_tips,
@@ -35,9 +38,11 @@ from .landmarks import (
 )
 from .parts import BACKGROUND, LANDMARK_KEYS
 from .peel import (
+    MIN_UNDERARM_OFFSET,
     anchor_ring,
     claim_beyond_armholes,
     claim_limb_caps,
+    detour,
     fill_unlabelled,
     peel_parts,
     split_head,
@@ -54,6 +59,11 @@ LEG_ROOT_REACH = 0.8
 #: limb radii between a hand's root-ring centre and its underarm beyond which
 #: the hand's rings spilled at a contact (a free arm's root is beside it)
 SPILLED_ROOT_OFFSET = 3.0
+#: metres of detour allowed inside a spilled arm's lower and upper part
+#: between their landmarks (``peel.detour``): the forearm's own surface
+#: lies on near-shortest paths from the fingertip to the elbow, a thigh
+#: under the resting hand does not; the deltoid bulges past the underarm.
+SPILLED_DETOUR = {"lower": 0.06, "upper": 0.15}
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -235,7 +245,11 @@ def _locate_and_peel(
             raise InputError(
                 "could not find five extremities (head, hands, feet) on this body"
             ) from None
-    tips, tip_d = refine_tips(graph, tips, tip_d)
+    # a hand's tip stays on the hand (a farther "extremity" is its forearm,
+    # when the hand rests on the body)
+    move_limit = np.full(len(tips), np.inf)
+    move_limit[list(roles["hands"])] = HAND_REFINE_LIMIT
+    tips, tip_d = refine_tips(graph, tips, tip_d, max_move=move_limit)
     head_top = int(tips[roles["head"]])
     # user tips replace the automatic tip nearest to them
     limbs: dict[str, list[int]] = {
@@ -320,9 +334,9 @@ def _locate_and_peel(
     # the head's wavefront sees the arms apart from the torso: its rings of
     # the torso beside an arm are no arm, whatever the hand's rings say
     branch, beside = np.zeros(len(work), dtype=np.int64), np.zeros(len(work), dtype=bool)
-    armpits = {}
+    armpits, arm_axes = {}, {}
     if len(neck_ring):
-        branch, beside, armpits, _ = arm_branches(
+        branch, beside, armpits, arm_axes = arm_branches(
             work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
         )
     # the side of the arm named left, against the other arm's root (one
@@ -334,21 +348,41 @@ def _locate_and_peel(
             positions[key] = higher_underarm(
                 positions[key], work[armpits[side]], positions["fp11"], positions["fp13"]
             )
+    # one from rings that spilled onto a knee or across the chest takes its
+    # partner's place, mirrored
+    placed = mirror_misplaced_underarms(
+        {"fp3": positions["fp3"], "fp6": positions["fp6"]},
+        {"fp3": named_left, "fp6": -named_left},
+        positions["fp11"],
+        positions["fp13"],
+        left,
+        MIN_UNDERARM_OFFSET,
+    )
+    positions.update({key: xyz for key, xyz in placed.items() if key not in override})
 
     # a hand resting on the body spills its rings at the contact: its root
-    # then lies far from the underarm, and its elbow (a bend or a share of
-    # too short a root distance) is wrong too. The hand's ring at the
-    # forearm's length, scaled by the torso, holds the elbow instead
+    # then lies far from the underarm, or nearer the hand than a forearm's
+    # length, and its elbow (a bend or a share of too short a root distance)
+    # is wrong too. The head's arm branch, which no contact shortens, bends
+    # at the elbow or ends there; failing that, the hand's ring at the
+    # forearm's length (scaled by the torso) holds it
     stature = float(np.linalg.norm(positions["fp13"] - positions["fp11"])) / TORSO_SHARE
+    reach = FOREARM_SHARE * stature
     spilled_elbows = {}
-    for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5")):
+    for tip_key, under_key, joint_key, side in (
+        ("fp1", "fp3", "fp2", named_left),
+        ("fp4", "fp6", "fp5", -named_left),
+    ):
         prof = named[tip_key]
         offset = float(np.linalg.norm(prof.root_centre - positions[under_key]))
-        if joint_key in override or offset <= SPILLED_ROOT_OFFSET * prof.root_radius:
+        spilled = offset > SPILLED_ROOT_OFFSET * prof.root_radius or prof.root_distance < reach
+        if joint_key in override or not spilled:
             continue
-        elbow = elbow_at_reach(
-            work, graph, distances[prof.tip], FOREARM_SHARE * stature, positions[under_key]
-        )
+        axis = arm_axes.get(side, np.empty((0, 3)))
+        along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)
+        elbow = elbow_on_branch(axis, along, reach)
+        if elbow is None:
+            elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
         if elbow is not None:
             spilled_elbows[tip_key] = elbow
     # peel the limbs, then find the waist on what is left (the torso and head)
@@ -363,6 +397,30 @@ def _locate_and_peel(
         if len(named[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
     confine = {part: ~beside for part in (1, 2, 3, 4)}
+    # a spilled arm is peeled from its new elbow, each part kept to the
+    # geodesic ellipse between its landmarks: a ball round the hand crosses
+    # the contact, one round the elbow reaches to the spilled root's ring.
+    # Where two spilled arms' ellipses overlap (joined hands), a node goes
+    # to the arm it lies more nearly between the landmarks of, whichever
+    # is peeled first
+    excess = {}
+    for tip_key, under_key, joint_key, part in (
+        ("fp1", "fp3", "fp2", 2),
+        ("fp4", "fp6", "fp5", 4),
+    ):
+        if tip_key not in spilled_elbows:
+            continue
+        positions[joint_key] = spilled_elbows[tip_key]
+        rings[joint_key] = _anchor(work, tree, joint_key, positions[joint_key], nearest)
+        bounds.pop(part, None)
+        excess[part - 1] = detour(graph, np.array([named[tip_key].tip]), rings[joint_key])
+        excess[part] = detour(graph, rings[joint_key], rings[under_key])
+    for part, other in ((1, 3), (2, 4), (3, 1), (4, 2)):
+        if part in excess:
+            slack = SPILLED_DETOUR["lower" if part in (1, 3) else "upper"]
+            confine[part] &= excess[part] <= slack
+            if other in excess:
+                confine[part] &= excess[part] <= excess[other]
     peel_parts(
         graph,
         rings,
@@ -392,9 +450,8 @@ def _locate_and_peel(
         positions["fp13"],
         left,
     )
-    # the arms whose hand spilled were peeled with their first elbow, whose
-    # short ball spreads least across the contact; their two parts are now
-    # shared out by bone at the elbow found from the forearm's length
+    # the arms whose hand spilled: their two parts are shared out again by
+    # bone at the new elbow (the armholes and branches have added to them)
     for tip_key, parts, under_key, joint_key in (
         ("fp1", (1, 2), "fp3", "fp2"),
         ("fp4", (3, 4), "fp6", "fp5"),

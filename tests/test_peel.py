@@ -4,7 +4,7 @@ import numpy as np
 from scipy import sparse
 from scipy.sparse import csgraph
 
-from pcseg.peel import anchor_ring, fill_unlabelled, peel, peel_parts, within_detour
+from pcseg.peel import anchor_ring, detour, fill_unlabelled, peel, peel_parts
 
 STEP = 0.01
 
@@ -339,7 +339,7 @@ def test_the_detour_ellipse_keeps_the_forearm_and_leaves_the_touched_thigh():
     graph = graph.tolil()
     graph[hand, thigh] = graph[thigh, hand] = 0.05
     graph = graph.tocsr()
-    inside = within_detour(graph, rings["fp1"], rings["fp2"], 0.04)
+    inside = detour(graph, rings["fp1"], rings["fp2"]) <= 0.04
     forearm = expected == 1
     assert inside[forearm].all()
     # past the elbow only what half the slack reaches (there and back), and
