@@ -61,6 +61,7 @@ __all__ = [
     "FOREARM_SHARE",
     "TORSO_SHARE",
     "HAND_REFINE_LIMIT",
+    "HAND_MAX_THICKNESS",
     "MIN_UNDERARM_HEIGHT",
     "elbow_on_branch",
     "mirror_misplaced_underarms",
@@ -85,6 +86,10 @@ BEND_THRESHOLD = np.radians(30.0)
 #: the wrist's or the ankle's (0.25 and 0.22 of it, same sources)
 BEND_WINDOW = {"arm": (0.35, 0.85), "leg": (0.45, 0.85)}
 
+#: a hand's thickness (``tip_thickness``) is below this share of the head's:
+#: free hands measure 0.3-0.4 of it, hands pressed on the hip up to 0.9;
+#: the buttock, crotch and shoulders 0.95 and more (dev-set candidates).
+HAND_MAX_THICKNESS = 0.92
 #: metres a hand's tip may move to its extremity proper: the back of the
 #: hand lies less than a hand's length (0.108 of stature) from the fingertip.
 HAND_REFINE_LIMIT = 0.15
@@ -550,7 +555,9 @@ def choose_body_tips(
     - the hands are the two candidates farthest from the head (mutually
       apart, and at least two foot lengths from either foot), those found at
       three or more times first: a hand lies beyond its own elbow from the
-      head, whatever it rests on.
+      head, whatever it rests on. Candidates nearly as thick as the head
+      (``HAND_MAX_THICKNESS``) are no hands while two others are left: the
+      buttock of a squat, the crotch of a seated person.
 
     Parameters
     ----------
@@ -591,11 +598,17 @@ def choose_body_tips(
     strong = [i for i in rest if persistence[i] >= 0.5] or rest
     if len(feet) < 2 or len(strong) == 0:
         raise ValueError("fewer than five separate tips among the candidates")
-    thick = tip_thickness(points, d[strong])
+    thickness = tip_thickness(points, d)
+    thick = thickness[strong]
     highest = int(np.argmax(height[strong]))
     thickest = int(np.argmax(thick))
     head = strong[thickest] if thick[highest] < 0.6 * thick[thickest] else strong[highest]
     from_head = np.where(np.isfinite(pair[head]), pair[head], -1.0)
+    # a bulge of the body (buttock, crotch, shoulder) is as thick as the
+    # head; a hand is thinner, even pressed on the hip
+    slim = [i for i in handy if thickness[i] < HAND_MAX_THICKNESS * thickness[head]]
+    if len([i for i in slim if i != head]) >= 2:
+        handy = slim
     hands: list[int] = []
     for threshold in (3.0 / 8.0, 0.0):
         pool = [i for i in handy if i != head and persistence[i] >= threshold and i not in hands]

@@ -6,6 +6,7 @@ import pytest
 from pcseg.geodesic import geodesic_distances, geodesic_graph
 from pcseg.landmarks import (
     arm_branches,
+    choose_body_tips,
     distal_axis_point,
     elbow_at_reach,
     elbow_on_branch,
@@ -318,3 +319,17 @@ def test_a_misplaced_underarm_takes_its_partner_s_place_mirrored():
     both = {"fp3": np.array([0.2, 0, 0.6]), "fp6": np.array([-0.2, 0, 0.6])}
     out = mirror_misplaced_underarms(both, sides, perineum, neck, left, 0.15)
     assert all(np.array_equal(out[k], both[k]) for k in both)
+
+
+def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
+    points, graph = t_pose
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    head, feet = near([0, 0, 1.8]), [near([-0.12, 0, 0]), near([0.12, 0, 0])]
+    hands = [near([-0.8, 0, 1.4]), near([0.8, 0, 1.4])]
+    # the seat of the torso, found at more diffusion times than the hands
+    bulge = near([0, -0.2, 0.95])
+    candidates = np.array([head, *feet, *hands, bulge])
+    persistence = np.array([1.0, 1.0, 1.0, 0.25, 0.25, 0.5])
+    roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
+    assert sorted(tips[list(roles["hands"])]) == sorted(hands)
+    assert tips[roles["head"]] == head
