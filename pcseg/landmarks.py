@@ -7,15 +7,18 @@ metres with +z up (see :mod:`pcseg.prepare`):
 1. *Extremities and which is which* (:func:`choose_body_tips`). Among the HKS
    candidates the feet are the two lowest, the head the highest persistent
    one unless a much thinner one rises above it (a raised hand), the hands the
-   two farthest from the head. Each tip then moves to the far end of its
-   protrusion (:func:`refine_tips`).
+   two farthest from the head that are clearly thinner than the head. Each
+   tip then moves to the far end of its protrusion (:func:`refine_tips`); a
+   hand moves no farther than a hand's length.
 2. *Limbs.* From each tip, level-set rings of geodesic distance trace the limb
    (:mod:`pcseg.levelsets`): the ring radius jumps where the limb joins the
    torso (its root: underarm, crotch), and the axis bends at the elbow or
    knee; a straight limb puts the joint at its anthropometric share of the
    tip-to-root length. A hand resting on the body spills its rings there;
-   its elbow is then on the ring one forearm's length from the hand
-   (:func:`elbow_at_reach`).
+   its elbow is then where the head's arm branch bends or ends
+   (:func:`elbow_on_branch`), else on the ring one forearm's length from the
+   hand (:func:`elbow_at_reach`), and a spilled underarm is its partner's
+   mirror image (:func:`mirror_misplaced_underarms`).
 3. *Left and right.* Feet point forward: the toe tips lie in front of the
    ankles, which gives the facing direction, and the person's left is
    ``up x front``. A limb's side is the side of its root, not of its tip, so
