@@ -828,7 +828,7 @@ def mirror_misplaced_underarms(
     left: np.ndarray,
     min_offset: float,
     min_height: float = MIN_UNDERARM_HEIGHT,
-) -> dict[str, np.ndarray]:
+) -> tuple[dict[str, np.ndarray], set[str]]:
     """Replace an underarm that cannot be one by its partner mirrored across the body.
 
     An underarm from a hand's rings that spilled at a contact can lie on the
@@ -853,11 +853,13 @@ def mirror_misplaced_underarms(
     underarms : dict
         The same keys; a misplaced one is its partner's mirror image when
         the partner is not misplaced too.
+    misplaced : set
+        The keys still misplaced (both, or none).
     """
     axis = neck - perineum
     length = float(np.linalg.norm(axis))
     if length == 0:
-        return dict(underarms)
+        return dict(underarms), set(underarms)
     axis = axis / length
     lateral = left - (left @ axis) * axis
     lateral /= np.linalg.norm(lateral)
@@ -871,4 +873,4 @@ def mirror_misplaced_underarms(
         if not placed[key] and placed[other]:
             offset = float((underarms[other] - neck) @ lateral)
             out[key] = underarms[other] - 2.0 * offset * lateral
-    return out
+    return out, set() if any(placed.values()) else set(underarms)

@@ -350,7 +350,7 @@ def _locate_and_peel(
             )
     # one from rings that spilled onto a knee or across the chest takes its
     # partner's place, mirrored
-    placed = mirror_misplaced_underarms(
+    placed, misplaced = mirror_misplaced_underarms(
         {"fp3": positions["fp3"], "fp6": positions["fp6"]},
         {"fp3": named_left, "fp6": -named_left},
         positions["fp11"],
@@ -376,7 +376,9 @@ def _locate_and_peel(
         prof = named[tip_key]
         offset = float(np.linalg.norm(prof.root_centre - positions[under_key]))
         spilled = offset > SPILLED_ROOT_OFFSET * prof.root_radius or prof.root_distance < reach
-        if joint_key in override or not spilled:
+        # without an underarm to aim at (both spilled), the arm keeps its
+        # first landmarks and bound ring
+        if joint_key in override or not spilled or under_key in misplaced:
             continue
         axis = arm_axes.get(side, np.empty((0, 3)))
         along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)

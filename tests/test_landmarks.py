@@ -308,17 +308,22 @@ def test_a_misplaced_underarm_takes_its_partner_s_place_mirrored():
     perineum, neck, left = np.array([0, 0, 0.8]), np.array([0, 0, 1.5]), np.array([1.0, 0, 0])
     sides = {"fp3": 1, "fp6": -1}
     good = {"fp3": np.array([0.18, 0.02, 1.3]), "fp6": np.array([-0.17, 0.0, 1.31])}
-    same = mirror_misplaced_underarms(good, sides, perineum, neck, left, 0.15)
+    same, misplaced = mirror_misplaced_underarms(good, sides, perineum, neck, left, 0.15)
+    assert not misplaced
     assert all(np.array_equal(same[k], good[k]) for k in good)
     # on the knee (too low), or across the chest (on the other side)
     for wrong in (np.array([-0.2, 0.3, 0.6]), np.array([0.05, 0.05, 1.3])):
-        out = mirror_misplaced_underarms({**good, "fp6": wrong}, sides, perineum, neck, left, 0.15)
+        out, misplaced = mirror_misplaced_underarms(
+            {**good, "fp6": wrong}, sides, perineum, neck, left, 0.15
+        )
+        assert not misplaced
         assert np.allclose(out["fp6"], [-0.18, 0.02, 1.3])
         assert np.array_equal(out["fp3"], good["fp3"])
     # with both misplaced there is nothing to mirror
     both = {"fp3": np.array([0.2, 0, 0.6]), "fp6": np.array([-0.2, 0, 0.6])}
-    out = mirror_misplaced_underarms(both, sides, perineum, neck, left, 0.15)
+    out, misplaced = mirror_misplaced_underarms(both, sides, perineum, neck, left, 0.15)
     assert all(np.array_equal(out[k], both[k]) for k in both)
+    assert misplaced == {"fp3", "fp6"}
 
 
 def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
