@@ -146,7 +146,7 @@ def largest_components(graph: sparse.csr_matrix, min_share: float = 0.02) -> np.
     """
     n_comp, comp = csgraph.connected_components(graph, directed=False)
     sizes = np.bincount(comp, minlength=n_comp)
-    order = np.argsort(-sizes)
+    order = np.argsort(-sizes, kind="stable")
     rank = np.empty(n_comp, dtype=np.int64)
     rank[order] = np.arange(n_comp)
     out = rank[comp]

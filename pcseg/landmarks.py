@@ -44,6 +44,7 @@ from scipy import sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
+from .geodesic import largest_components
 from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreading_onset
 
 __all__ = [
@@ -696,15 +697,12 @@ def arm_branches(
         band = np.flatnonzero((d_head >= lo) & (d_head < lo + width))
         if len(band) < 2 * min_nodes:
             continue
-        n, comp = csgraph.connected_components(graph[band][:, band], directed=False)
-        sizes = np.bincount(comp, minlength=n)
-        torso = int(np.argmax(sizes))
-        torso_nodes = band[comp == torso]
+        torso_nodes, *others = _band_pieces(graph, band)
         flat = points[torso_nodes] - points[torso_nodes].mean(axis=0)
         flat -= np.outer(flat @ up, up)
         half = float(np.percentile(np.abs(flat @ left), 90))
         # the other pieces big enough to be an arm's ring: nodes, sideways offset
-        pieces = {k: band[comp == k] for k in range(n) if k != torso and sizes[k] >= min_nodes}
+        pieces = dict(enumerate(nodes for nodes in others if len(nodes) >= min_nodes))
         offset = {k: (points[nodes].mean(axis=0) - neck) @ left for k, nodes in pieces.items()}
         for side in (1, -1):
             if ended[side]:
@@ -718,7 +716,7 @@ def arm_branches(
                     misses[side] += 1
                     ended[side] = misses[side] >= 2
                 continue
-            nodes = pieces[max(lateral, key=lambda k: sizes[k])]
+            nodes = pieces[min(lateral)]  # the largest (pieces come largest first)
             if last[side] is None:  # the armpit: the torso's node nearest the new branch
                 gap = cKDTree(points[nodes]).query(points[torso_nodes])[0]
                 armpits[side] = int(torso_nodes[np.argmin(gap)])
@@ -728,6 +726,12 @@ def arm_branches(
             axes[side].append(points[nodes].mean(axis=0))
     axes_out = {side: np.asarray(centres).reshape(-1, 3) for side, centres in axes.items()}
     return out, torso_beside & (out == 0), armpits, axes_out
+
+
+def _band_pieces(graph: sparse.csr_matrix, band: np.ndarray) -> list[np.ndarray]:
+    """The connected pieces of the subgraph on ``band`` (node indices), largest first."""
+    rank = largest_components(graph[band][:, band], min_share=0.0)
+    return [band[rank == k] for k in range(int(rank.max()) + 1)]
 
 
 def elbow_at_reach(
@@ -768,9 +772,7 @@ def elbow_at_reach(
     band = np.flatnonzero(np.abs(d_hand - reach) < 0.5 * width)
     if len(band) < min_nodes:
         return None
-    n, comp = csgraph.connected_components(graph[band][:, band], directed=False)
-    sizes = np.bincount(comp, minlength=n)
-    pieces = [band[comp == k] for k in range(n) if sizes[k] >= min_nodes]
+    pieces = [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
     if not pieces:
         return None
     centres = [points[nodes].mean(axis=0) for nodes in pieces]
