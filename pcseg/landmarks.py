@@ -68,6 +68,7 @@ __all__ = [
     "HAND_MAX_THICKNESS",
     "MIN_UNDERARM_HEIGHT",
     "elbow_on_branch",
+    "forearm_side",
     "mirror_misplaced_underarms",
 ]
 
@@ -777,6 +778,60 @@ def elbow_at_reach(
         return None
     centres = [points[nodes].mean(axis=0) for nodes in pieces]
     return centres[int(np.argmin([np.linalg.norm(c - underarm) for c in centres]))]
+
+
+def forearm_side(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    d_hand: np.ndarray,
+    tip: int,
+    reach: float,
+    neck: np.ndarray,
+    left: np.ndarray,
+    width: float = 2 * RING_STEP,
+    min_nodes: int = 5,
+) -> int:
+    """The side of the body the hand's forearm runs to: +1 left, -1 right, 0 unknown.
+
+    The forearm runs nearly straight from the hand to the elbow, so of the
+    hand's ring ``reach`` away, the forearm's piece lies farthest from the
+    tip; pieces that spilled across a contact (the other arm, the hip)
+    turned back on the way. With the arms crossed, each hand lies on the
+    other arm's side and its rings spill onto that arm's root: the elbow's
+    side still names the arm.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    graph : (w, w) sparse matrix
+    d_hand : (w,) float
+        Geodesic distance from the hand's tip.
+    tip : int
+        The hand's tip node.
+    reach : float
+        Tip-to-elbow length, metres.
+    neck, left : (3,) float
+        Neck base centre; the person's left (unit).
+    width : float
+        Ring width, metres.
+    min_nodes : int
+        Smaller pieces of the ring are ignored.
+
+    Returns
+    -------
+    side : int
+        Sign of the farthest piece's centre along ``left`` from the neck (0
+        when the ring is empty).
+    """
+    band = np.flatnonzero(np.abs(d_hand - reach) < 0.5 * width)
+    if len(band) < min_nodes:
+        return 0
+    pieces = [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
+    if not pieces:
+        return 0
+    centres = np.array([points[nodes].mean(axis=0) for nodes in pieces])
+    farthest = centres[int(np.argmax(np.linalg.norm(centres - points[tip], axis=1)))]
+    return int(np.sign((farthest - neck) @ left))
 
 
 def elbow_on_branch(

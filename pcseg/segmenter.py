@@ -28,6 +28,7 @@ from .landmarks import (
     elbow_at_reach,
     elbow_on_branch,
     facing_direction,
+    forearm_side,
     higher_underarm,
     limb_profile,
     mirror_misplaced_underarms,
@@ -290,18 +291,10 @@ def _locate_and_peel(
             confidence[key] = float(
                 role_conf * min(1.0, front_conf + 0.5) * min(1.0, margin / 0.15)
             )
-    shoulder_mid = 0.5 * (named["fp1"].root_centre + named["fp4"].root_centre)
-    for kind in ("arm", "leg"):
-        for tip_key, joint_key in zip(TIPS[kind], JOINTS[kind], strict=True):
-            prof = named[tip_key]
-            positions[joint_key] = prof.joint
-            confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
-    for tip_key, key in (("fp1", "fp3"), ("fp4", "fp6")):
+    for tip_key, joint_key in zip(TIPS["leg"], JOINTS["leg"], strict=True):
         prof = named[tip_key]
-        ring = prof.root_ring if len(prof.root_ring) else np.array([prof.tip])
-        radial = np.linalg.norm((work[ring] - shoulder_mid)[:, :2], axis=1)
-        positions[key] = work[ring[np.argmin(work[ring, 2] + radial)]]
-        confidence[key] = confidence[tip_key] * float(np.clip((prof.root_jump - 1.0), 0.0, 1.0))
+        positions[joint_key] = prof.joint
+        confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
     legs = named["fp7"], named["fp9"]
     per = perineum_node(
         work,
@@ -327,6 +320,14 @@ def _locate_and_peel(
     neck, neck_ring, neck_conf = neck_centre(work, d_head)
     positions["fp13"] = neck
     confidence["fp13"] = role_conf * neck_conf
+    rooted = {"fp1": named["fp1"], "fp4": named["fp4"]}
+    shoulder_mid = 0.5 * (rooted["fp1"].root_centre + rooted["fp4"].root_centre)
+    for tip_key, key in (("fp1", "fp3"), ("fp4", "fp6")):
+        prof = rooted[tip_key]
+        ring = prof.root_ring if len(prof.root_ring) else np.array([prof.tip])
+        radial = np.linalg.norm((work[ring] - shoulder_mid)[:, :2], axis=1)
+        positions[key] = work[ring[np.argmin(work[ring, 2] + radial)]]
+        confidence[key] = confidence[tip_key] * float(np.clip((prof.root_jump - 1.0), 0.0, 1.0))
     positions.update({k: v for k, v in override.items() if k != "fp12"})
     for key in override:
         confidence[key] = 1.0
@@ -341,7 +342,7 @@ def _locate_and_peel(
         )
     # the side of the arm named left, against the other arm's root (one
     # root alone can sit across the midline: a hand on the opposite thigh)
-    named_left = 1 if (named["fp1"].root_centre - named["fp4"].root_centre) @ left >= 0 else -1
+    named_left = 1 if (rooted["fp1"].root_centre - rooted["fp4"].root_centre) @ left >= 0 else -1
     # the underarms: the limb roots' or where the arm branches start
     for key, side in (("fp3", named_left), ("fp6", -named_left)):
         if key not in override and side in armpits:
@@ -359,6 +360,31 @@ def _locate_and_peel(
         MIN_UNDERARM_OFFSET,
     )
     positions.update({key: xyz for key, xyz in placed.items() if key not in override})
+    # the arms were named by their roots' sides. With the arms crossed, each
+    # hand's rings spill onto the other arm's root, so both names are
+    # wrong; the forearms still run to their own elbows' sides. The roots
+    # keep naming the shoulders (underarms, armholes, branches); without
+    # an underarm on either side the swapped arms could not be peeled
+    # from them, so the names stay
+    crossed = False
+    if not fixed_sides["arm"] and not misplaced:
+        forearm = FOREARM_SHARE * float(np.linalg.norm(neck - positions["fp11"])) / TORSO_SHARE
+        forearm_sides = [
+            forearm_side(
+                work, graph, distances[named[key].tip], named[key].tip, forearm, neck, left
+            )
+            for key in ("fp1", "fp4")
+        ]
+        crossed = forearm_sides == [-1, 1]
+        if crossed:
+            named["fp1"], named["fp4"] = named["fp4"], named["fp1"]
+            positions["fp1"], positions["fp4"] = positions["fp4"], positions["fp1"]
+    diagnostics["arms_crossed"] = crossed
+    for tip_key, joint_key in zip(TIPS["arm"], JOINTS["arm"], strict=True):
+        if joint_key not in override:
+            prof = named[tip_key]
+            positions[joint_key] = prof.joint
+            confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
 
     # a hand resting on the body spills its rings at the contact: its root
     # then lies far from the underarm, or nearer the hand than a forearm's
@@ -393,10 +419,11 @@ def _locate_and_peel(
     remaining = alive.copy()
     # upper arms and thighs end at the whole ring where the limb meets the
     # torso (over the shoulder, along the groin), not at one point of it
+    roots = {**named, **rooted}
     bounds = {
-        part: named[tip].bound_ring
+        part: roots[tip].bound_ring
         for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
-        if len(named[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
+        if len(roots[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
     confine = {part: ~beside for part in (1, 2, 3, 4)}
     # a spilled arm is peeled from its new elbow, each part kept to the

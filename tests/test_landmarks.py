@@ -11,6 +11,7 @@ from pcseg.landmarks import (
     elbow_at_reach,
     elbow_on_branch,
     facing_direction,
+    forearm_side,
     higher_underarm,
     limb_profile,
     mirror_misplaced_underarms,
@@ -31,6 +32,17 @@ HANDS_ON_HIPS = SEGMENTS[:5] + [
     ((-0.42, 0, 1.18), (-0.19, 0, 1.02), 0.04),
     ((0.2, 0, 1.4), (0.42, 0, 1.18), 0.045),
     ((0.42, 0, 1.18), (0.19, 0, 1.02), 0.04),
+]
+
+
+#: the stick person with its arms crossed: the upper arms hang forward to
+#: the elbows, the forearms cross in front of the chest, the left one
+#: behind, its hand against the right upper arm.
+ARMS_CROSSED = SEGMENTS[:5] + [
+    ((0.19, 0, 1.42), (0.2, -0.18, 1.14), 0.045),
+    ((0.2, -0.18, 1.14), (-0.2, -0.22, 1.2), 0.04),
+    ((-0.19, 0, 1.42), (-0.2, -0.18, 1.14), 0.045),
+    ((-0.2, -0.18, 1.14), (0.2, -0.3, 1.24), 0.04),
 ]
 
 
@@ -338,3 +350,28 @@ def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
     roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
     assert sorted(tips[list(roles["hands"])]) == sorted(hands)
     assert tips[roles["head"]] == head
+
+
+def test_crossed_forearms_run_to_their_own_elbow_s_side():
+    points = _working_set(ARMS_CROSSED, 5)
+    graph = geodesic_graph(points)
+    neck, left = np.array([0, 0, 1.45]), np.array([1.0, 0, 0])
+    for hand, own in (((-0.25, -0.22, 1.2), 1), ((0.25, -0.3, 1.245), -1)):
+        tip = int(np.argmin(np.linalg.norm(points - hand, axis=1)))
+        d_hand = geodesic_distances(graph, tip)
+        # the hand's rings spill across the crossing: its root lies on the
+        # other side of the body from its own shoulder
+        root = limb_profile(points, d_hand, tip, "arm").root_centre
+        assert own * (root @ left) < 0, (own, root)
+        assert forearm_side(points, graph, d_hand, tip, 0.43, neck, left) == own
+        # no ring that far from the hand: no side
+        assert forearm_side(points, graph, d_hand, tip, 5.0, neck, left) == 0
+
+
+def test_free_forearms_run_to_their_own_side(t_pose):
+    points, graph = t_pose
+    neck, left = np.array([0, 0, 1.45]), np.array([1.0, 0, 0])
+    for hand, own in (((0.79, 0, 1.4), 1), ((-0.79, 0, 1.4), -1)):
+        tip = int(np.argmin(np.linalg.norm(points - hand, axis=1)))
+        d_hand = geodesic_distances(graph, tip)
+        assert forearm_side(points, graph, d_hand, tip, 0.3, neck, left) == own

@@ -87,6 +87,16 @@ def test_swapped_hands_take_their_upper_arms_along_with_hands_joined():
         assert np.mean(swapped.labels_[was] == after) > 0.95, before
 
 
+def test_crossed_arms_name_each_hand_by_its_own_arm():
+    # each hand lies on the other arm's side, and its rings spill onto
+    # that arm's root: named by the roots, both hands swap
+    case = data_synth.generate_case("arms_crossed", seed=1)
+    fit = Segmenter().fit(case.points)
+    assert fit.diagnostics_["arms_crossed"]
+    for key in ("fp1", "fp4"):
+        assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 0.05, key
+
+
 def test_unknown_override_key_is_refused(a_pose):
     from pcseg.errors import InputError
 
