@@ -60,6 +60,10 @@ LEG_ROOT_REACH = 0.8
 #: limb radii between a hand's root-ring centre and its underarm beyond which
 #: the hand's rings spilled at a contact (a free arm's root is beside it)
 SPILLED_ROOT_OFFSET = 3.0
+#: the nearer foot's geodesic distance from the head is at least this share
+#: of the farther's (0.88-1.0 on 241 of 242 development cases; 0.70 where a
+#: buttock stood in for a foot that HKS missed)
+FOOT_SYMMETRY = 0.8
 #: metres of detour allowed inside a spilled arm's lower and upper part
 #: between their landmarks (``peel.detour``): the forearm's own surface
 #: lies on near-shortest paths from the fingertip to the elbow, a thigh
@@ -230,10 +234,16 @@ def _locate_and_peel(
     pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
     try:
         roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
-    except ValueError:  # HKS missed a tip: add geodesic far points to the pool
+        # the legs are alike, so the feet lie alike far from the head
+        # (contacts only shorten paths): a much nearer "foot" is a buttock
+        # or a knee that took the place of a foot HKS missed
+        from_head = tip_d[list(roles["feet"]), tips[roles["head"]]]
+        if from_head.min() < FOOT_SYMMETRY * from_head.max():
+            raise ValueError("one foot lies much nearer the head than the other")
+    except ValueError as reason:  # HKS missed a tip: add geodesic far points to the pool
         extra = _geodesic_far_points(graph, alive, 8)
-        diagnostics["extremity_fallback"] = True
-        log.warning("HKS candidates hold fewer than 5 separate tips; adding geodesic far points")
+        diagnostics["extremity_fallback"] = str(reason)
+        log.warning("HKS candidates: %s; adding geodesic far points", reason)
         try:
             roles, tips, tip_d, role_conf = choose_body_tips(
                 work,

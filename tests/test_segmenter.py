@@ -4,9 +4,12 @@ import numpy as np
 import pytest
 
 import data_synth
+from pcseg.geodesic import geodesic_graph, largest_components
 from pcseg.metrics import score_labels
 from pcseg.parts import LANDMARK_KEYS
-from pcseg.segmenter import Segmenter
+from pcseg.prepare import prepare_scan
+from pcseg.segmenter import Segmenter, _locate_and_peel
+from tests.shapes import capsule_surface
 
 
 @pytest.fixture(scope="module")
@@ -143,3 +146,20 @@ def test_a_sphere_is_flagged_as_doubtful():
 
 def test_a_clear_case_has_no_warning(a_pose_fit):
     assert a_pose_fit.diagnostics_["warnings"] == []
+
+
+def test_a_missed_foot_is_found_among_the_far_points():
+    # HKS found one foot only; the lowest other candidate, on the thigh, lies
+    # far nearer the head than the foot does, so the far points are added
+    work = prepare_scan(capsule_surface(40000, seed=7), units="m", up="z").working_points
+    graph = geodesic_graph(work)
+    alive = largest_components(graph, min_share=0.0) == 0
+    near = lambda xyz: int(np.argmin(np.linalg.norm(work - xyz, axis=1)))  # noqa: E731
+    top, toe, thigh = int(np.argmax(work[:, 2])), near([0.12, 0, 0]), near([-0.1, -0.07, 0.6])
+    candidates = [top, near([0.79, 0, 1.4]), near([-0.79, 0, 1.4]), toe, thigh]
+    diagnostics = {}
+    _, landmarks, _ = _locate_and_peel(work, graph, alive, candidates, [1.0] * 5, {}, diagnostics)
+    assert "nearer the head" in diagnostics["extremity_fallback"]
+    feet = sorted(landmarks[key][0] for key in ("fp7", "fp9"))
+    assert feet[0] < -0.05 and feet[1] > 0.05
+    assert max(landmarks[key][2] for key in ("fp7", "fp9")) < 0.1
