@@ -229,33 +229,9 @@ def _locate_and_peel(
     tree = cKDTree(work)
     nearest = lambda xyz: int(tree.query(xyz)[1])  # noqa: E731
     confidence: dict[str, float] = {}
-    pool = np.asarray(candidates, dtype=np.int64)
-    keep = alive[pool]
-    pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
-    try:
-        roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
-        # the legs are alike, so the feet lie alike far from the head
-        # (contacts only shorten paths): a much nearer "foot" is a buttock
-        # or a knee that took the place of a foot HKS missed
-        from_head = tip_d[list(roles["feet"]), tips[roles["head"]]]
-        if from_head.min() < FOOT_SYMMETRY * from_head.max():
-            raise ValueError("one foot lies much nearer the head than the other")
-    except ValueError as reason:  # HKS missed a tip: add geodesic far points to the pool
-        extra = _geodesic_far_points(graph, alive, 8)
-        diagnostics["extremity_fallback"] = str(reason)
-        log.warning("HKS candidates: %s; adding geodesic far points", reason)
-        try:
-            roles, tips, tip_d, role_conf = choose_body_tips(
-                work,
-                graph,
-                np.concatenate([pool, extra]),
-                np.concatenate([persistence, np.ones(len(extra))]),
-                UP,
-            )
-        except ValueError:
-            raise InputError(
-                "could not find five extremities (head, hands, feet) on this body"
-            ) from None
+    roles, tips, tip_d, role_conf = _choose_tips(
+        work, graph, alive, candidates, persistence, diagnostics
+    )
     # a hand's tip stays on the hand (a farther "extremity" is its forearm,
     # when the hand rests on the body)
     move_limit = np.full(len(tips), np.inf)
@@ -396,33 +372,20 @@ def _locate_and_peel(
             positions[joint_key] = prof.joint
             confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
 
-    # a hand resting on the body spills its rings at the contact: its root
-    # then lies far from the underarm, or nearer the hand than a forearm's
-    # length, and its elbow (a bend or a share of too short a root distance)
-    # is wrong too. The head's arm branch, which no contact shortens, bends
-    # at the elbow or ends there; failing that, the hand's ring at the
-    # forearm's length (scaled by the torso) holds it
-    stature = float(np.linalg.norm(positions["fp13"] - positions["fp11"])) / TORSO_SHARE
-    reach = FOREARM_SHARE * stature
-    spilled_elbows = {}
-    for tip_key, under_key, joint_key, side in (
-        ("fp1", "fp3", "fp2", named_left),
-        ("fp4", "fp6", "fp5", -named_left),
-    ):
-        prof = named[tip_key]
-        offset = float(np.linalg.norm(prof.root_centre - positions[under_key]))
-        spilled = offset > SPILLED_ROOT_OFFSET * prof.root_radius or prof.root_distance < reach
-        # without an underarm to aim at (both spilled), the arm keeps its
-        # first landmarks and bound ring
-        if joint_key in override or not spilled or under_key in misplaced:
-            continue
-        axis = arm_axes.get(side, np.empty((0, 3)))
-        along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)
-        elbow = elbow_on_branch(axis, along, reach)
-        if elbow is None:
-            elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
-        if elbow is not None:
-            spilled_elbows[tip_key] = elbow
+    # a hand resting on the body spills its rings at the contact, and its
+    # elbow is sought again; without an underarm to aim at (both spilled),
+    # the arm keeps its first landmarks and bound ring
+    skip = {
+        tip_key
+        for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5"))
+        if joint_key in override or under_key in misplaced
+    }
+    spilled_elbows = _spilled_elbows(
+        work, graph, named, positions, distances, arm_axes, named_left, skip
+    )
+    for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
+        if tip_key in spilled_elbows:
+            positions[joint_key] = spilled_elbows[tip_key]
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
     labels = np.full(len(work), BACKGROUND, dtype=np.int64)
@@ -436,30 +399,14 @@ def _locate_and_peel(
         if len(roots[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
     confine = {part: ~beside for part in (1, 2, 3, 4)}
-    # a spilled arm is peeled from its new elbow, each part kept to the
-    # geodesic ellipse between its landmarks: a ball round the hand crosses
-    # the contact, one round the elbow reaches to the spilled root's ring.
-    # Where two spilled arms' ellipses overlap (joined hands), a node goes
-    # to the arm it lies more nearly between the landmarks of, whichever
-    # is peeled first
-    excess = {}
-    for tip_key, under_key, joint_key, part in (
-        ("fp1", "fp3", "fp2", 2),
-        ("fp4", "fp6", "fp5", 4),
-    ):
-        if tip_key not in spilled_elbows:
-            continue
-        positions[joint_key] = spilled_elbows[tip_key]
-        rings[joint_key] = _anchor(work, tree, joint_key, positions[joint_key], nearest)
-        bounds.pop(part, None)
-        excess[part - 1] = detour(graph, np.array([named[tip_key].tip]), rings[joint_key])
-        excess[part] = detour(graph, rings[joint_key], rings[under_key])
-    for part, other in ((1, 3), (2, 4), (3, 1), (4, 2)):
-        if part in excess:
-            slack = SPILLED_DETOUR["lower" if part in (1, 3) else "upper"]
-            confine[part] &= excess[part] <= slack
-            if other in excess:
-                confine[part] &= excess[part] <= excess[other]
+    # a spilled arm is peeled from its new elbow, without the spilled root's
+    # ring, each part kept to the geodesic ellipse between its landmarks
+    for part, tip_key in ((2, "fp1"), (4, "fp4")):
+        if tip_key in spilled_elbows:
+            bounds.pop(part, None)
+    hands = {"fp1": named["fp1"].tip, "fp4": named["fp4"].tip}
+    for part, inside in _spilled_confinement(graph, hands, rings, spilled_elbows).items():
+        confine[part] &= inside
     peel_parts(
         graph,
         rings,
@@ -557,6 +504,103 @@ def _locate_and_peel(
         positions,
         {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS},
     )
+
+
+def _spilled_elbows(work, graph, named, positions, distances, arm_axes, named_left, skip):
+    """The elbows of the arms whose hand spilled its rings at a contact.
+
+    A hand resting on the body spills its rings at the contact: its root
+    then lies far from the underarm, or nearer the hand than a forearm's
+    length, and its elbow (a bend or a share of too short a root distance)
+    is wrong too. The head's arm branch, which no contact shortens, bends
+    at the elbow or ends there; failing that, the hand's ring at the
+    forearm's length (scaled by the torso) holds it.
+
+    Returns
+    -------
+    elbows : dict
+        Hand key (``fp1``, ``fp4``) -> (3,) float, for the spilled arms not in ``skip``.
+    """
+    stature = float(np.linalg.norm(positions["fp13"] - positions["fp11"])) / TORSO_SHARE
+    reach = FOREARM_SHARE * stature
+    elbows = {}
+    for tip_key, under_key, side in (("fp1", "fp3", named_left), ("fp4", "fp6", -named_left)):
+        prof = named[tip_key]
+        offset = float(np.linalg.norm(prof.root_centre - positions[under_key]))
+        spilled = offset > SPILLED_ROOT_OFFSET * prof.root_radius or prof.root_distance < reach
+        if tip_key in skip or not spilled:
+            continue
+        axis = arm_axes.get(side, np.empty((0, 3)))
+        nodes = [int(np.argmin(np.linalg.norm(work - xyz, axis=1))) for xyz in axis]
+        along = distances[prof.tip][nodes]
+        elbow = elbow_on_branch(axis, along, reach)
+        if elbow is None:
+            elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
+        if elbow is not None:
+            elbows[tip_key] = elbow
+    return elbows
+
+
+def _spilled_confinement(graph, hands, rings, spilled_elbows):
+    """Keep each part of a spilled arm to the geodesic ellipse between its landmarks.
+
+    A ball round the hand crosses the contact, one round the elbow reaches
+    to the spilled root's ring. Where two spilled arms' ellipses overlap
+    (joined hands), a node goes to the arm it lies more nearly between the
+    landmarks of, whichever is peeled first.
+
+    Returns
+    -------
+    inside : dict
+        Part id (1-4) -> (w,) bool, for the parts of the spilled arms.
+    """
+    excess = {}
+    for tip_key, under_key, joint_key, part in (("fp1", "fp3", "fp2", 2), ("fp4", "fp6", "fp5", 4)):
+        if tip_key in spilled_elbows:
+            excess[part - 1] = detour(graph, np.array([hands[tip_key]]), rings[joint_key])
+            excess[part] = detour(graph, rings[joint_key], rings[under_key])
+    inside = {}
+    for part, other in ((1, 3), (2, 4), (3, 1), (4, 2)):
+        if part in excess:
+            inside[part] = excess[part] <= SPILLED_DETOUR["lower" if part in (1, 3) else "upper"]
+            if other in excess:
+                inside[part] &= excess[part] <= excess[other]
+    return inside
+
+
+def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
+    """``choose_body_tips`` on the live candidates, with the far points if HKS missed a tip.
+
+    Returns its (roles, tips (5,), distances (5, w), confidence).
+    """
+    pool = np.asarray(candidates, dtype=np.int64)
+    keep = alive[pool]
+    pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
+    try:
+        roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
+        # the legs are alike, so the feet lie alike far from the head
+        # (contacts only shorten paths): a much nearer "foot" is a buttock
+        # or a knee that took the place of a foot HKS missed
+        from_head = tip_d[list(roles["feet"]), tips[roles["head"]]]
+        if from_head.min() < FOOT_SYMMETRY * from_head.max():
+            raise ValueError("one foot lies much nearer the head than the other")
+    except ValueError as reason:  # HKS missed a tip: add geodesic far points to the pool
+        extra = _geodesic_far_points(graph, alive, 8)
+        diagnostics["extremity_fallback"] = str(reason)
+        log.warning("HKS candidates: %s; adding geodesic far points", reason)
+        try:
+            roles, tips, tip_d, role_conf = choose_body_tips(
+                work,
+                graph,
+                np.concatenate([pool, extra]),
+                np.concatenate([persistence, np.ones(len(extra))]),
+                UP,
+            )
+        except ValueError:
+            raise InputError(
+                "could not find five extremities (head, hands, feet) on this body"
+            ) from None
+    return roles, tips, tip_d, role_conf
 
 
 def _anchor(work, tree, key, xyz, nearest):
