@@ -107,11 +107,15 @@ def detour(graph: sparse.csr_matrix, start: np.ndarray, end: np.ndarray) -> np.n
     Returns
     -------
     excess : (w,) float
-        Metres; ``inf`` where a node is cut off from either end.
+        Metres; ``inf`` where a node is cut off from either end, and
+        everywhere when the ends are cut off from each other.
     """
     from_start = csgraph.dijkstra(graph, directed=False, indices=start, min_only=True)
+    shortest = float(np.min(from_start[end]))
+    if not np.isfinite(shortest):
+        return np.full(graph.shape[0], np.inf)
     from_end = csgraph.dijkstra(graph, directed=False, indices=end, min_only=True)
-    return from_start + from_end - float(np.min(from_start[end]))
+    return from_start + from_end - shortest
 
 
 def _main_piece(graph: sparse.csr_matrix, alive: np.ndarray) -> np.ndarray:

@@ -350,3 +350,10 @@ def test_the_detour_ellipse_keeps_the_forearm_and_leaves_the_touched_thigh():
     d_hand = csgraph.dijkstra(graph, directed=False, indices=hand)
     ball = d_hand < d_hand[rings["fp2"][0]]
     assert ball[expected == 6].sum() > 20
+
+
+def test_the_detour_between_cut_off_ends_is_infinite_everywhere():
+    # two separate edges: 0-1 and 2-3
+    graph = sparse.csr_matrix(([1.0, 1.0], ([0, 2], [1, 3])), shape=(4, 4))
+    assert np.array_equal(detour(graph, np.array([0]), np.array([1])), [0, 0, np.inf, np.inf])
+    assert np.all(np.isinf(detour(graph, np.array([0]), np.array([3]))))
