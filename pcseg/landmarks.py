@@ -561,8 +561,8 @@ def choose_body_tips(
       apart, and at least two foot lengths from either foot), those found at
       three or more times first: a hand lies beyond its own elbow from the
       head, whatever it rests on. Candidates nearly as thick as the head
-      (``HAND_MAX_THICKNESS``) are no hands while two others are left: the
-      buttock of a squat, the crotch of a seated person.
+      (``HAND_MAX_THICKNESS``) are no hands while two others, apart, are
+      left: the buttock of a squat, the crotch of a seated person.
 
     Parameters
     ----------
@@ -612,14 +612,20 @@ def choose_body_tips(
     # a bulge of the body (buttock, crotch, shoulder) is as thick as the
     # head; a hand is thinner, even pressed on the hip
     slim = [i for i in handy if thickness[i] < HAND_MAX_THICKNESS * thickness[head]]
-    if len([i for i in slim if i != head]) >= 2:
-        handy = slim
-    hands: list[int] = []
-    for threshold in (3.0 / 8.0, 0.0):
-        pool = [i for i in handy if i != head and persistence[i] >= threshold and i not in hands]
-        for i in sorted(pool, key=lambda i: -from_head[i]):
-            if len(hands) < 2 and apart(i, hands + [head]):
-                hands.append(i)
+
+    def two_hands(pool_of: list[int]) -> list[int]:
+        hands: list[int] = []
+        for threshold in (3.0 / 8.0, 0.0):
+            pool = [i for i in pool_of if i != head and persistence[i] >= threshold]
+            for i in sorted((i for i in pool if i not in hands), key=lambda i: -from_head[i]):
+                if len(hands) < 2 and apart(i, hands + [head]):
+                    hands.append(i)
+        return hands
+
+    # (two slim candidates may be one hand: its fingertips and its wrist)
+    hands = two_hands(slim)
+    if len(hands) < 2:
+        hands = two_hands(handy)
     if len(hands) < 2:
         raise ValueError("fewer than five separate tips among the candidates")
     chosen = [head, *hands, *feet]
