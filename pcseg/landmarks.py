@@ -69,6 +69,7 @@ __all__ = [
     "MIN_UNDERARM_HEIGHT",
     "elbow_on_branch",
     "forearm_side",
+    "held_hand_elbow",
     "mirror_misplaced_underarms",
 ]
 
@@ -838,6 +839,57 @@ def forearm_side(
     centres = np.array([points[nodes].mean(axis=0) for nodes in pieces])
     farthest = centres[int(np.argmax(np.linalg.norm(centres - points[tip], axis=1)))]
     return int(np.sign((farthest - neck) @ left))
+
+
+def held_hand_elbow(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    d_hand: np.ndarray,
+    tip: int,
+    other: int,
+    reach: float,
+    min_straight: float = 0.75,
+    max_gap: float = 0.1,
+) -> np.ndarray | None:
+    """The elbow that was taken for the other hand, when the hands are held together.
+
+    Held hands touch, so HKS and the tips' minimum separation leave one tip
+    for both, and the other "hand" is the next tip farthest from the head:
+    the other arm's elbow. It lies one straight forearm from the held
+    hands: on a piece of their ring ``reach`` away whose centre lies
+    nearly that far from the tip (rings that spilled across a contact
+    turned back on the way).
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    graph : (w, w) sparse matrix
+    d_hand : (w,) float
+        Geodesic distance from the hand's tip.
+    tip, other : int
+        The hand's tip and the other hand's.
+    reach : float
+        Tip-to-elbow length, metres.
+    min_straight : float
+        The piece's centre lies at least this share of ``reach`` from the tip.
+    max_gap : float
+        Metres between the other tip and the piece's centre (about an arm's
+        radius and a ring's width).
+
+    Returns
+    -------
+    elbow : (3,) float or None
+        The piece's centre, or None when the other tip lies on no such piece.
+    """
+    band = np.flatnonzero(np.abs(d_hand - reach) < RING_STEP)
+    if len(band) < 5:
+        return None
+    for nodes in _band_pieces(graph, band):
+        centre = points[nodes].mean(axis=0)
+        straight = np.linalg.norm(centre - points[tip]) >= min_straight * reach
+        if len(nodes) >= 5 and straight and np.linalg.norm(points[other] - centre) <= max_gap:
+            return centre
+    return None
 
 
 def elbow_on_branch(

@@ -29,6 +29,7 @@ from .landmarks import (
     elbow_on_branch,
     facing_direction,
     forearm_side,
+    held_hand_elbow,
     higher_underarm,
     limb_profile,
     mirror_misplaced_underarms,
@@ -366,6 +367,19 @@ def _locate_and_peel(
             named["fp1"], named["fp4"] = named["fp4"], named["fp1"]
             positions["fp1"], positions["fp4"] = positions["fp4"], positions["fp1"]
     diagnostics["arms_crossed"] = crossed
+    # held hands leave one tip for both, and the other "hand" is the next
+    # tip farthest from the head: its own elbow. Both lower arms then start
+    # at the held hands, and that arm is peeled as a spilled one from there
+    held_elbows = {}
+    if not fixed_sides["arm"] and not crossed:
+        forearm = FOREARM_SHARE * float(np.linalg.norm(neck - positions["fp11"])) / TORSO_SHARE
+        far_key, near_key = sorted(("fp1", "fp4"), key=lambda k: -d_head[named[k].tip])
+        far_tip, near_tip = named[far_key].tip, named[near_key].tip
+        elbow = held_hand_elbow(work, graph, distances[far_tip], far_tip, near_tip, forearm)
+        if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
+            held_elbows[near_key] = elbow
+            positions[near_key] = work[far_tip].copy()
+    diagnostics["hands_joined"] = bool(held_elbows)
     for tip_key, joint_key in zip(TIPS["arm"], JOINTS["arm"], strict=True):
         if joint_key not in override:
             prof = named[tip_key]
@@ -383,6 +397,11 @@ def _locate_and_peel(
     spilled_elbows = _spilled_elbows(
         work, graph, named, positions, distances, arm_axes, named_left, skip
     )
+    spilled_elbows.update(held_elbows)
+    hand_nodes = {
+        key: nearest(positions[key]) if key in held_elbows else named[key].tip
+        for key in ("fp1", "fp4")
+    }
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
         if tip_key in spilled_elbows:
             positions[joint_key] = spilled_elbows[tip_key]
@@ -404,8 +423,7 @@ def _locate_and_peel(
     for part, tip_key in ((2, "fp1"), (4, "fp4")):
         if tip_key in spilled_elbows:
             bounds.pop(part, None)
-    hands = {"fp1": named["fp1"].tip, "fp4": named["fp4"].tip}
-    for part, inside in _spilled_confinement(graph, hands, rings, spilled_elbows).items():
+    for part, inside in _spilled_confinement(graph, hand_nodes, rings, spilled_elbows).items():
         confine[part] &= inside
     peel_parts(
         graph,
@@ -445,7 +463,7 @@ def _locate_and_peel(
         if tip_key in spilled_elbows:
             positions[joint_key] = spilled_elbows[tip_key]
             confidence[joint_key] = 0.7 * confidence[tip_key]
-            bones = (work[named[tip_key].tip], positions[joint_key], positions[under_key])
+            bones = (work[hand_nodes[tip_key]], positions[joint_key], positions[under_key])
             split_limb_at_joint(work, labels, parts, bones)
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:

@@ -12,6 +12,7 @@ from pcseg.landmarks import (
     elbow_on_branch,
     facing_direction,
     forearm_side,
+    held_hand_elbow,
     higher_underarm,
     limb_profile,
     mirror_misplaced_underarms,
@@ -43,6 +44,15 @@ ARMS_CROSSED = SEGMENTS[:5] + [
     ((0.2, -0.18, 1.14), (-0.2, -0.22, 1.2), 0.04),
     ((-0.19, 0, 1.42), (-0.2, -0.18, 1.14), 0.045),
     ((-0.2, -0.18, 1.14), (0.2, -0.3, 1.24), 0.04),
+]
+
+
+#: the stick person holding its hands together in front of the belly.
+HANDS_HELD = SEGMENTS[:5] + [
+    ((0.19, 0, 1.42), (0.24, -0.05, 1.12), 0.045),
+    ((0.24, -0.05, 1.12), (0.03, -0.3, 1.0), 0.04),
+    ((-0.19, 0, 1.42), (-0.24, -0.05, 1.12), 0.045),
+    ((-0.24, -0.05, 1.12), (-0.03, -0.3, 1.0), 0.04),
 ]
 
 
@@ -389,3 +399,27 @@ def test_two_slim_candidates_on_one_hand_leave_the_other_to_a_thick_one(t_pose):
     persistence = np.array([1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
     roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
     assert sorted(tips[list(roles["hands"])]) == sorted([fingertips, shoulder])
+
+
+def test_the_elbow_taken_for_a_held_hand_is_one_forearm_from_the_hands():
+    points = _working_set(HANDS_HELD, 6)
+    graph = geodesic_graph(points)
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    tip, right_elbow = near([0.05, -0.33, 0.98]), near([-0.28, -0.06, 1.1])
+    d_hand = geodesic_distances(graph, tip)
+    # the right hand touches the left: one tip for both, and the right
+    # elbow was the next tip farthest from the head
+    elbow = held_hand_elbow(points, graph, d_hand, tip, right_elbow, 0.42)
+    assert np.linalg.norm(elbow - [-0.24, -0.05, 1.12]) < 0.08, elbow
+    # the right hand itself is no elbow
+    assert held_hand_elbow(points, graph, d_hand, tip, near([-0.05, -0.33, 0.98]), 0.42) is None
+
+
+def test_a_hand_on_the_other_hip_is_no_held_hand_s_elbow(hands_on_hips):
+    points, graph = hands_on_hips
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    left, right = near([0.19, 0, 1.03]), near([-0.19, 0, 1.03])
+    d_hand = geodesic_distances(graph, left)
+    assert held_hand_elbow(points, graph, d_hand, left, right, 0.3) is None
+    # while the left elbow, one forearm up its own arm, would be taken
+    assert held_hand_elbow(points, graph, d_hand, left, near([0.46, 0, 1.18]), 0.3) is not None
