@@ -742,6 +742,30 @@ def _band_pieces(graph: sparse.csr_matrix, band: np.ndarray) -> list[np.ndarray]
     return [band[rank == k] for k in range(int(rank.max()) + 1)]
 
 
+def _ring_pieces(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    distance: np.ndarray,
+    at: float,
+    width: float = 2 * RING_STEP,
+    min_nodes: int = 5,
+) -> tuple[list[np.ndarray], np.ndarray]:
+    """The pieces of the ring ``at`` metres of ``distance`` away, largest first.
+
+    Returns
+    -------
+    pieces : list of (m,) int
+        Pieces of ``min_nodes`` nodes or more (none when the ring is smaller).
+    centres : (p, 3) float
+    """
+    band = np.flatnonzero(np.abs(distance - at) < 0.5 * width)
+    if len(band) < min_nodes:
+        return [], np.empty((0, 3))
+    pieces = [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
+    centres = np.array([points[nodes].mean(axis=0) for nodes in pieces]).reshape(-1, 3)
+    return pieces, centres
+
+
 def elbow_at_reach(
     points: np.ndarray,
     graph: sparse.csr_matrix,
@@ -777,14 +801,10 @@ def elbow_at_reach(
     elbow : (3,) float or None
         Centre of that piece of the ring; None when the ring is empty.
     """
-    band = np.flatnonzero(np.abs(d_hand - reach) < 0.5 * width)
-    if len(band) < min_nodes:
+    _, centres = _ring_pieces(points, graph, d_hand, reach, width, min_nodes)
+    if not len(centres):
         return None
-    pieces = [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
-    if not pieces:
-        return None
-    centres = [points[nodes].mean(axis=0) for nodes in pieces]
-    return centres[int(np.argmin([np.linalg.norm(c - underarm) for c in centres]))]
+    return centres[int(np.argmin(np.linalg.norm(centres - underarm, axis=1)))]
 
 
 def forearm_side(
@@ -830,13 +850,9 @@ def forearm_side(
         Sign of the farthest piece's centre along ``left`` from the neck (0
         when the ring is empty).
     """
-    band = np.flatnonzero(np.abs(d_hand - reach) < 0.5 * width)
-    if len(band) < min_nodes:
+    _, centres = _ring_pieces(points, graph, d_hand, reach, width, min_nodes)
+    if not len(centres):
         return 0
-    pieces = [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
-    if not pieces:
-        return 0
-    centres = np.array([points[nodes].mean(axis=0) for nodes in pieces])
     farthest = centres[int(np.argmax(np.linalg.norm(centres - points[tip], axis=1)))]
     return int(np.sign((farthest - neck) @ left))
 
@@ -881,13 +897,9 @@ def held_hand_elbow(
     elbow : (3,) float or None
         The piece's centre, or None when the other tip lies on no such piece.
     """
-    band = np.flatnonzero(np.abs(d_hand - reach) < RING_STEP)
-    if len(band) < 5:
-        return None
-    for nodes in _band_pieces(graph, band):
-        centre = points[nodes].mean(axis=0)
+    for centre in _ring_pieces(points, graph, d_hand, reach)[1]:
         straight = np.linalg.norm(centre - points[tip]) >= min_straight * reach
-        if len(nodes) >= 5 and straight and np.linalg.norm(points[other] - centre) <= max_gap:
+        if straight and np.linalg.norm(points[other] - centre) <= max_gap:
             return centre
     return None
 
