@@ -99,6 +99,9 @@ HAND_MAX_THICKNESS = 0.92
 #: metres a hand's tip may move to its extremity proper: the back of the
 #: hand lies less than a hand's length (0.108 of stature) from the fingertip.
 HAND_REFINE_LIMIT = 0.15
+#: hands are taken first among the candidates found at 3 of the 8
+#: diffusion times or more, then at any.
+HAND_TIERS = (3.0 / 8.0, 0.0)
 #: an underarm lower than this share of the perineum-to-neck axis is not at
 #: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
 MIN_UNDERARM_HEIGHT = 0.5
@@ -548,6 +551,7 @@ def choose_body_tips(
     persistence: np.ndarray,
     up: np.ndarray,
     min_separation: float = 0.35,
+    max_hand_thickness: float = HAND_MAX_THICKNESS,
 ) -> tuple[dict[str, object], np.ndarray, np.ndarray, float]:
     """Pick and name the five tips (head, hands, feet) among HKS candidates.
 
@@ -560,10 +564,11 @@ def choose_body_tips(
       more, unless a much thinner one rises above it (a raised hand);
     - the hands are the two candidates farthest from the head (mutually
       apart, and at least two foot lengths from either foot), those found at
-      three or more times first: a hand lies beyond its own elbow from the
-      head, whatever it rests on. Candidates nearly as thick as the head
-      (``HAND_MAX_THICKNESS``) are no hands while two others, apart, are
-      left: the buttock of a squat, the crotch of a seated person.
+      the most diffusion times first (``HAND_TIERS``): a hand lies beyond
+      its own elbow from the head, whatever it rests on. Candidates nearly
+      as thick as the head (``max_hand_thickness``) are no hands while two
+      others are left: the buttock of a squat, the crotch of a seated
+      person.
 
     Parameters
     ----------
@@ -576,6 +581,9 @@ def choose_body_tips(
     up : (3,) float
     min_separation : float
         Metres (geodesic) between two tips.
+    max_hand_thickness : float
+        Share of the head's thickness (``tip_thickness``) from which a
+        candidate is no hand; ``inf`` turns the rule off.
 
     Returns
     -------
@@ -612,21 +620,15 @@ def choose_body_tips(
     from_head = np.where(np.isfinite(pair[head]), pair[head], -1.0)
     # a bulge of the body (buttock, crotch, shoulder) is as thick as the
     # head; a hand is thinner, even pressed on the hip
-    slim = [i for i in handy if thickness[i] < HAND_MAX_THICKNESS * thickness[head]]
-
-    def two_hands(pool_of: list[int]) -> list[int]:
-        hands: list[int] = []
-        for threshold in (3.0 / 8.0, 0.0):
-            pool = [i for i in pool_of if i != head and persistence[i] >= threshold]
-            for i in sorted((i for i in pool if i not in hands), key=lambda i: -from_head[i]):
-                if len(hands) < 2 and apart(i, hands + [head]):
-                    hands.append(i)
-        return hands
-
-    # (two slim candidates may be one hand: its fingertips and its wrist)
-    hands = two_hands(slim)
-    if len(hands) < 2:
-        hands = two_hands(handy)
+    slim = [i for i in handy if thickness[i] < max_hand_thickness * thickness[head]]
+    if len([i for i in slim if i != head]) >= 2:
+        handy = slim
+    hands: list[int] = []
+    for threshold in HAND_TIERS:
+        pool = [i for i in handy if i != head and persistence[i] >= threshold and i not in hands]
+        for i in sorted(pool, key=lambda i: -from_head[i]):
+            if len(hands) < 2 and apart(i, hands + [head]):
+                hands.append(i)
     if len(hands) < 2:
         raise ValueError("fewer than five separate tips among the candidates")
     chosen = [head, *hands, *feet]

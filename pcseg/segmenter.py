@@ -615,9 +615,19 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
                 UP,
             )
         except ValueError:
-            raise InputError(
-                "could not find five extremities (head, hands, feet) on this body"
-            ) from None
+            # two slim candidates can be one hand (fingertips and wrist)
+            # while the other hand has none: then it is the thickness rule
+            # that fails, and HKS's own candidates are taken without it
+            log.warning("no two slim hands among the far points either; any thickness will do")
+            diagnostics["extremity_fallback"] += "; hands of any thickness"
+            try:
+                roles, tips, tip_d, role_conf = choose_body_tips(
+                    work, graph, pool, persistence, UP, max_hand_thickness=np.inf
+                )
+            except ValueError:
+                raise InputError(
+                    "could not find five extremities (head, hands, feet) on this body"
+                ) from None
     return roles, tips, tip_d, role_conf
 
 

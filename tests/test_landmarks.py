@@ -389,7 +389,8 @@ def test_free_forearms_run_to_their_own_side(t_pose):
 
 def test_two_slim_candidates_on_one_hand_leave_the_other_to_a_thick_one(t_pose):
     # HKS found the left hand twice (fingertips and wrist) and the right one
-    # not at all: the slim candidates make one hand, a thicker one the other
+    # not at all: the slim candidates make one hand; with the thickness rule
+    # off (the last resort), a thicker one makes the other
     points, graph = t_pose
     near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
     head, feet = near([0, 0, 1.8]), [near([-0.12, 0, 0]), near([0.12, 0, 0])]
@@ -397,7 +398,11 @@ def test_two_slim_candidates_on_one_hand_leave_the_other_to_a_thick_one(t_pose):
     shoulder = near([-0.25, 0, 1.48])
     candidates = np.array([head, *feet, fingertips, wrist, shoulder])
     persistence = np.array([1.0, 1.0, 1.0, 0.5, 0.5, 0.5])
-    roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
+    with pytest.raises(ValueError):
+        choose_body_tips(points, graph, candidates, persistence, UP)
+    roles, tips, _, _ = choose_body_tips(
+        points, graph, candidates, persistence, UP, max_hand_thickness=np.inf
+    )
     assert sorted(tips[list(roles["hands"])]) == sorted([fingertips, shoulder])
 
 
