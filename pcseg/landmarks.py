@@ -99,9 +99,11 @@ HAND_MAX_THICKNESS = 0.92
 #: metres a hand's tip may move to its extremity proper: the back of the
 #: hand lies less than a hand's length (0.108 of stature) from the fingertip.
 HAND_REFINE_LIMIT = 0.15
-#: hands are taken first among the candidates found at 3 of the 8
-#: diffusion times or more, then at any.
-HAND_TIERS = (3.0 / 8.0, 0.0)
+#: hands are taken first among the candidates found at 6 of the 8
+#: diffusion times or more, then at 3 or more, then at any: a free hand
+#: persists like a foot or the head; a squat's knee, far from the head
+#: too, is found at 3 of 8.
+HAND_TIERS = (0.75, 3.0 / 8.0, 0.0)
 #: an underarm lower than this share of the perineum-to-neck axis is not at
 #: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
 MIN_UNDERARM_HEIGHT = 0.5

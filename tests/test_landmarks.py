@@ -428,3 +428,21 @@ def test_a_hand_on_the_other_hip_is_no_held_hand_s_elbow(hands_on_hips):
     assert held_hand_elbow(points, graph, d_hand, left, right, 0.3) is None
     # while the left elbow, one forearm up its own arm, would be taken
     assert held_hand_elbow(points, graph, d_hand, left, near([0.46, 0, 1.18]), 0.3) is not None
+
+
+def test_persistent_hands_win_over_a_knee_farther_from_the_head():
+    # a squat's knee lies farther from the head than the hands, and is about
+    # as slim; it is found at fewer diffusion times than a free hand
+    legs = []
+    for x in (-0.1, 0.1):  # thighs forward, shanks down
+        legs += [((x, 0, 0.9), (1.2 * x, -0.4, 0.8), 0.055)]
+        legs += [((1.2 * x, -0.4, 0.8), (1.2 * x, -0.3, 0.08), 0.045)]
+    points = _working_set(SEGMENTS[:3] + legs + SEGMENTS[5:], 8)
+    graph = geodesic_graph(points)
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    head, feet = near([0, 0, 1.8]), [near([-0.12, -0.3, 0]), near([0.12, -0.3, 0])]
+    hands, knee = [near([-0.8, 0, 1.4]), near([0.8, 0, 1.4])], near([0.12, -0.47, 0.83])
+    candidates = np.array([head, *feet, *hands, knee])
+    persistence = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.5])
+    roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
+    assert sorted(tips[list(roles["hands"])]) == sorted(hands)
