@@ -353,9 +353,9 @@ def _locate_and_peel(
     # keep naming the shoulders (underarms, armholes, branches); without
     # an underarm on either side the swapped arms could not be peeled
     # from them, so the names stay
+    forearm = FOREARM_SHARE * float(np.linalg.norm(neck - positions["fp11"])) / TORSO_SHARE
     crossed = False
     if not fixed_sides["arm"] and not misplaced:
-        forearm = FOREARM_SHARE * float(np.linalg.norm(neck - positions["fp11"])) / TORSO_SHARE
         forearm_sides = [
             forearm_side(
                 work, graph, distances[named[key].tip], named[key].tip, forearm, neck, left
@@ -372,7 +372,6 @@ def _locate_and_peel(
     # at the held hands, and that arm is peeled as a spilled one from there
     held_elbows = {}
     if not fixed_sides["arm"] and not crossed:
-        forearm = FOREARM_SHARE * float(np.linalg.norm(neck - positions["fp11"])) / TORSO_SHARE
         far_key, near_key = sorted(("fp1", "fp4"), key=lambda k: -d_head[named[k].tip])
         far_tip, near_tip = named[far_key].tip, named[near_key].tip
         elbow = held_hand_elbow(work, graph, distances[far_tip], far_tip, near_tip, forearm)
