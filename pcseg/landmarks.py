@@ -746,28 +746,26 @@ def _band_pieces(graph: sparse.csr_matrix, band: np.ndarray) -> list[np.ndarray]
     return [band[rank == k] for k in range(int(rank.max()) + 1)]
 
 
-def _ring_pieces(
+def _ring_piece_centres(
     points: np.ndarray,
     graph: sparse.csr_matrix,
     distance: np.ndarray,
     at: float,
     width: float = 2 * RING_STEP,
     min_nodes: int = 5,
-) -> tuple[list[np.ndarray], np.ndarray]:
-    """The pieces of the ring ``at`` metres of ``distance`` away, largest first.
+) -> np.ndarray:
+    """Centres of the pieces of the ring ``at`` metres of ``distance`` away, largest first.
 
     Returns
     -------
-    pieces : list of (m,) int
-        Pieces of ``min_nodes`` nodes or more (none when the ring is smaller).
     centres : (p, 3) float
+        One per piece of ``min_nodes`` nodes or more (none when the ring is smaller).
     """
     band = np.flatnonzero(np.abs(distance - at) < 0.5 * width)
     if len(band) < min_nodes:
-        return [], np.empty((0, 3))
+        return np.empty((0, 3))
     pieces = [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
-    centres = np.array([points[nodes].mean(axis=0) for nodes in pieces]).reshape(-1, 3)
-    return pieces, centres
+    return np.array([points[nodes].mean(axis=0) for nodes in pieces]).reshape(-1, 3)
 
 
 def elbow_at_reach(
@@ -805,7 +803,7 @@ def elbow_at_reach(
     elbow : (3,) float or None
         Centre of that piece of the ring; None when the ring is empty.
     """
-    _, centres = _ring_pieces(points, graph, d_hand, reach, width, min_nodes)
+    centres = _ring_piece_centres(points, graph, d_hand, reach, width, min_nodes)
     if not len(centres):
         return None
     return centres[int(np.argmin(np.linalg.norm(centres - underarm, axis=1)))]
@@ -854,7 +852,7 @@ def forearm_side(
         Sign of the farthest piece's centre along ``left`` from the neck (0
         when the ring is empty).
     """
-    _, centres = _ring_pieces(points, graph, d_hand, reach, width, min_nodes)
+    centres = _ring_piece_centres(points, graph, d_hand, reach, width, min_nodes)
     if not len(centres):
         return 0
     farthest = centres[int(np.argmax(np.linalg.norm(centres - points[tip], axis=1)))]
@@ -901,7 +899,7 @@ def held_hand_elbow(
     elbow : (3,) float or None
         The piece's centre, or None when the other tip lies on no such piece.
     """
-    for centre in _ring_pieces(points, graph, d_hand, reach)[1]:
+    for centre in _ring_piece_centres(points, graph, d_hand, reach):
         straight = np.linalg.norm(centre - points[tip]) >= min_straight * reach
         if straight and np.linalg.norm(points[other] - centre) <= max_gap:
             return centre
