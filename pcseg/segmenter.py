@@ -371,12 +371,14 @@ def _locate_and_peel(
     # tip farthest from the head: its own elbow. Both lower arms then start
     # at the held hands, and that arm is peeled as a spilled one from there
     held_elbows = {}
+    hand_nodes = {key: named[key].tip for key in ("fp1", "fp4")}
     if not fixed_sides["arm"] and not crossed:
         far_key, near_key = sorted(("fp1", "fp4"), key=lambda k: -d_head[named[k].tip])
         far_tip, near_tip = named[far_key].tip, named[near_key].tip
         elbow = held_hand_elbow(work, graph, distances[far_tip], far_tip, near_tip, forearm)
         if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
             held_elbows[near_key] = elbow
+            hand_nodes[near_key] = far_tip
             positions[near_key] = work[far_tip].copy()
     diagnostics["hands_joined"] = bool(held_elbows)
     for tip_key, joint_key in zip(TIPS["arm"], JOINTS["arm"], strict=True):
@@ -394,13 +396,9 @@ def _locate_and_peel(
         if joint_key in override or under_key in misplaced
     }
     spilled_elbows = _spilled_elbows(
-        work, graph, named, positions, distances, arm_axes, named_left, skip
+        work, graph, tree, named, positions, distances, arm_axes, named_left, skip
     )
     spilled_elbows.update(held_elbows)
-    hand_nodes = {
-        key: nearest(positions[key]) if key in held_elbows else named[key].tip
-        for key in ("fp1", "fp4")
-    }
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
         if tip_key in spilled_elbows:
             positions[joint_key] = spilled_elbows[tip_key]
@@ -523,7 +521,7 @@ def _locate_and_peel(
     )
 
 
-def _spilled_elbows(work, graph, named, positions, distances, arm_axes, named_left, skip):
+def _spilled_elbows(work, graph, tree, named, positions, distances, arm_axes, named_left, skip):
     """The elbows of the arms whose hand spilled its rings at a contact.
 
     A hand resting on the body spills its rings at the contact: its root
@@ -548,8 +546,7 @@ def _spilled_elbows(work, graph, named, positions, distances, arm_axes, named_le
         if tip_key in skip or not spilled:
             continue
         axis = arm_axes.get(side, np.empty((0, 3)))
-        nodes = [int(np.argmin(np.linalg.norm(work - xyz, axis=1))) for xyz in axis]
-        along = distances[prof.tip][nodes]
+        along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)
         elbow = elbow_on_branch(axis, along, reach)
         if elbow is None:
             elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
