@@ -142,6 +142,49 @@ class PreparedScan:
         """
         return (np.asarray(canonical, dtype=float) / self.scale) @ self.rotation + self.origin
 
+    def reoriented(self, up_axis: str, points: np.ndarray) -> "PreparedScan":
+        """The same body and working points, with another input axis taken as up.
+
+        Only the frame changes: the working points are the same input
+        points, expressed in the new canonical frame (origin again under
+        the body centre, at its lowest point), so anything intrinsic
+        computed on them (a Laplacian, HKS) still holds.
+
+        Parameters
+        ----------
+        up_axis : {"x", "y", "z", "-x", "-y", "-z"}
+        points : (n, 3) float
+            The input points this scan was prepared from.
+
+        Returns
+        -------
+        PreparedScan
+        """
+        rotation = up_rotation(up_axis)
+        # canonical offsets from the old origin, in the new axes
+        moved = self.working_points @ self.rotation @ rotation.T
+        body = np.asarray(points, dtype=float)[self.body_mask]
+        low = float(np.min((body - self.origin) @ rotation[2])) * self.scale
+        shift = np.array([np.median(moved[:, 0]), np.median(moved[:, 1]), low])
+        working_points = moved - shift
+        diagnostics = dict(self.diagnostics, up_axis=up_axis)
+        diagnostics["height_m"] = float(
+            np.max((body - self.origin) @ rotation[2]) * self.scale - low
+        )
+        return PreparedScan(
+            body_mask=self.body_mask,
+            working_index=self.working_index,
+            input_to_working=self.input_to_working,
+            scale=self.scale,
+            units=self.units,
+            up_axis=up_axis,
+            rotation=rotation,
+            origin=self.origin + (shift / self.scale) @ rotation,
+            working_points=working_points,
+            working_faces=self.working_faces,
+            diagnostics=diagnostics,
+        )
+
 
 # --------------------------------------------------------------------------- voxels
 

@@ -9,6 +9,7 @@ and landmarks are carried back to every input point and to input coordinates.
 
 from __future__ import annotations
 
+import dataclasses
 import logging
 import time
 
@@ -17,6 +18,7 @@ from scipy.spatial import cKDTree
 
 from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
+from .frame import up_rotation
 from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
@@ -29,6 +31,7 @@ from .landmarks import (
     elbow_on_branch,
     facing_direction,
     forearm_side,
+    head_over_feet,
     held_hand_elbow,
     higher_underarm,
     limb_profile,
@@ -72,6 +75,12 @@ FOOT_SYMMETRY = 0.8
 SPILLED_DETOUR = {"lower": 0.06, "upper": 0.15}
 
 UP = np.array([0.0, 0.0, 1.0])
+
+#: a guessed up axis is doubted, and another axis tried, when the head
+#: stands over the feet at a lower cosine than this (``head_over_feet``:
+#: 0.90-1.0 under the true axis on 462 development cases, 0.48 and 0.64
+#: for the two squats whose longest extent was not their height)
+UPRIGHT = 0.85
 
 #: below this median landmark confidence the result is flagged as doubtful.
 LOW_CONFIDENCE = 0.2
@@ -156,11 +165,23 @@ class Segmenter:
             target_points=self.target_points,
         )
         prepared = feats.prepared
-        work = prepared.working_points
         t_features = time.perf_counter()
-        graph = geodesic_graph(work)
+        graph = geodesic_graph(prepared.working_points)
         component = largest_components(graph, min_share=0.0)
         alive = component == 0
+        persistence = [len(t) / len(feats.times) for t in feats.candidate_times]
+        if prepared.diagnostics.get("up_guessed") == "longest_axis":
+            upright = _upright_axis(prepared, graph, alive, feats.candidates, persistence)
+            if upright != prepared.up_axis:
+                log.warning(
+                    "the head does not stand over the feet with %s up; taking %s as up",
+                    prepared.up_axis,
+                    upright,
+                )
+                prepared = prepared.reoriented(upright, points)
+                prepared.diagnostics["up_guessed"] = "head_over_feet"
+                feats = dataclasses.replace(feats, prepared=prepared)
+        work = prepared.working_points
         diagnostics: dict = {
             "features": feats.diagnostics,
             "working_points": len(work),
@@ -175,7 +196,6 @@ class Segmenter:
                 key: prepared.to_canonical(np.asarray(xyz, float)[None])[0]
                 for key, xyz in self.landmarks.items()
             }
-        persistence = [len(t) / len(feats.times) for t in feats.candidate_times]
         result = _locate_and_peel(
             work,
             graph,
@@ -625,6 +645,40 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
                     "could not find five extremities (head, hands, feet) on this body"
                 ) from None
     return roles, tips, tip_d, role_conf
+
+
+def _upright_axis(prepared, graph, alive, candidates, persistence):
+    """The guessed up axis, or another along which the head stands over the feet.
+
+    A crouching body can be deeper than it is tall, and its longest extent
+    is then no guide. HKS and geodesics do not depend on the frame, so the
+    tips are chosen again with each other axis as up, and the axis kept
+    under which the head is most nearly above the feet (``head_over_feet``),
+    if that is at least ``UPRIGHT``; otherwise the guess stands.
+
+    Returns
+    -------
+    up_axis : str
+        An input axis, as ``PreparedScan.up_axis``.
+    """
+    pool = np.asarray(candidates, dtype=np.int64)
+    keep = alive[pool]
+    pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
+
+    def uprightness(axis):
+        work = prepared.working_points @ prepared.rotation @ up_rotation(axis).T
+        try:
+            roles, tips, _, _ = choose_body_tips(work, graph, pool, persistence, UP)
+        except ValueError:
+            return -1.0
+        return head_over_feet(work, tips[roles["head"]], tips[list(roles["feet"])], UP)
+
+    guess = prepared.up_axis
+    if uprightness(guess) >= UPRIGHT:
+        return guess
+    scores = {axis: uprightness(axis) for axis in "xyz" if axis != guess.lstrip("-")}
+    best = max(scores, key=scores.get)
+    return best if scores[best] >= UPRIGHT else guess
 
 
 def _anchor(work, tree, key, xyz, nearest):

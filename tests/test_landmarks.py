@@ -12,6 +12,7 @@ from pcseg.landmarks import (
     elbow_on_branch,
     facing_direction,
     forearm_side,
+    head_over_feet,
     held_hand_elbow,
     higher_underarm,
     limb_profile,
@@ -446,3 +447,24 @@ def test_persistent_hands_win_over_a_knee_farther_from_the_head():
     persistence = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.5])
     roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
     assert sorted(tips[list(roles["hands"])]) == sorted(hands)
+
+
+def test_the_head_stands_over_the_feet_only_under_the_true_up(t_pose):
+    points, graph = t_pose
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    tips = [near([0, 0, 1.8]), near([-0.8, 0, 1.4]), near([0.8, 0, 1.4])]
+    tips += [near([-0.12, 0, 0]), near([0.12, 0, 0])]
+    candidates, persistence = np.array(tips), np.ones(5)
+    for up, upright in (("z", True), ("x", False), ("y", False)):
+        # the same body seen with another input axis as up (heights along it)
+        frame = points[:, ["xyz".index(a) for a in {"z": "xyz", "x": "yzx", "y": "zxy"}[up]]]
+        roles, chosen, _, _ = choose_body_tips(frame, graph, candidates, persistence, UP)
+        cosine = head_over_feet(frame, chosen[roles["head"]], chosen[list(roles["feet"])], UP)
+        assert (cosine > 0.95) if upright else (cosine < 0.85), up
+
+
+def test_head_over_feet_is_the_cosine_of_the_lean():
+    points = np.array([[0.0, 0, 1.7], [-0.1, 0, 0], [0.1, 0, 0], [1.0, 0, 1.0]])
+    assert head_over_feet(points, 0, [1, 2], UP) == pytest.approx(1.0)
+    assert head_over_feet(points, 3, [1, 2], UP) == pytest.approx(np.sqrt(0.5))
+    assert head_over_feet(points, 0, [0, 0], UP) == 0.0

@@ -43,6 +43,23 @@ def test_millimetres_y_up_gives_the_same_working_set(body):
     assert np.allclose(ref.working_points, mm.working_points, atol=1e-9)
 
 
+def test_reoriented_keeps_the_points_and_changes_only_the_frame(body):
+    # a wrong up axis, then the true one: as if prepared with it from the start
+    wrong = prepare_scan(body[:, [1, 2, 0]] * 1000.0, up="x", target_points=3000)
+    right = wrong.reoriented("y", body[:, [1, 2, 0]] * 1000.0)
+    assert right.up_axis == "y" and right.diagnostics["up_axis"] == "y"
+    assert np.array_equal(right.working_index, wrong.working_index)
+    inputs = body[:, [1, 2, 0]] * 1000.0
+    assert np.allclose(right.to_canonical(inputs[right.working_index]), right.working_points)
+    assert np.allclose(right.to_input(right.working_points), inputs[right.working_index])
+    assert right.to_canonical(inputs)[:, 2].min() == pytest.approx(0.0, abs=1e-9)
+    assert right.diagnostics["height_m"] == pytest.approx(1.75, abs=0.02)
+    # the same shape, stood up the way prepare_scan stands it with y up
+    direct = prepare_scan(inputs, up="y", target_points=3000)
+    assert np.allclose(direct.rotation, right.rotation)
+    assert np.allclose(right.to_canonical(inputs), direct.to_canonical(inputs), atol=0.01)
+
+
 def test_shuffling_and_translating_give_the_same_working_points(body):
     ref = prepare_scan(body, target_points=3000)
     perm = np.random.default_rng(5).permutation(len(body))

@@ -100,6 +100,23 @@ def test_crossed_arms_name_each_hand_by_its_own_arm():
         assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 0.05, key
 
 
+def test_a_squat_deeper_than_tall_is_stood_up_by_its_head_and_feet():
+    shape = {"stature_m": 1.8439, "sex": "female", "girth": 1.34}
+    case = data_synth.generate_case("squat", seed=1396169859, units="mm", shape=shape)
+    # the premise: this squat's longest extent is not its height
+    assert prepare_scan(case.points).up_axis != "z"
+    fit = Segmenter().fit(case.points)
+    assert fit.prepared_.up_axis == "z"
+    assert fit.prepared_.diagnostics["up_guessed"] == "head_over_feet"
+    s = score_labels(fit.labels_, case.labels, case.points, case.meta["stature_m"] * 1000)
+    assert s.accuracy > 0.6  # 0.25 read lying on its back
+
+
+def test_an_upright_guess_is_kept(a_pose_fit):
+    assert a_pose_fit.prepared_.diagnostics["up_guessed"] == "longest_axis"
+    assert a_pose_fit.prepared_.up_axis == "z"
+
+
 def test_unknown_override_key_is_refused(a_pose):
     from pcseg.errors import InputError
 
