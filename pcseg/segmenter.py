@@ -73,6 +73,11 @@ FOOT_SYMMETRY = 0.8
 #: lies on near-shortest paths from the fingertip to the elbow, a thigh
 #: under the resting hand does not; the deltoid bulges past the underarm.
 SPILLED_DETOUR = {"lower": 0.06, "upper": 0.15}
+#: a thigh gets its cap (``peel.claim_limb_caps``) while it bends from the
+#: torso's axis by less than this: 1-32 degrees standing and walking, 65-90
+#: sitting and squatting on the development cases, where the caps took
+#: more lower torso than thigh
+CAP_MAX_FLEXION = np.radians(45.0)
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -497,15 +502,20 @@ def _locate_and_peel(
         prof = named[tip]
         bones = (distal_axis_point(prof), positions[knee], prof.root_centre)
         split_limb_at_joint(work, labels, parts, bones)
-    # the thighs' rounded tops, over the groin crease and the hip's side
+    # the thighs' rounded tops, over the groin crease and the hip's side,
+    # where the hip is straight: bent (sitting, squatting), the foot's rings
+    # already reach the fold, and a ball round the root ring's centre takes
+    # the buttock and the belly
     if "fp11" not in override:
+        torso_axis = positions["fp13"] - positions["fp11"]
         claim_limb_caps(
             work,
             labels,
             remaining,
             {
                 part: (named[tip].root_centre, named[tip].root_radius)
-                for part, tip in ((6, "fp7"), (8, "fp9"))
+                for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10"))
+                if _angle(named[tip].root_centre - positions[knee], torso_axis) < CAP_MAX_FLEXION
             },
         )
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
@@ -679,6 +689,12 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     scores = {axis: uprightness(axis) for axis in "xyz" if axis != guess.lstrip("-")}
     best = max(scores, key=scores.get)
     return best if scores[best] >= UPRIGHT else guess
+
+
+def _angle(a, b):
+    """Angle in radians between two (3,) vectors."""
+    cosine = float(a @ b) / max(float(np.linalg.norm(a) * np.linalg.norm(b)), 1e-12)
+    return float(np.arccos(np.clip(cosine, -1.0, 1.0)))
 
 
 def _anchor(work, tree, key, xyz, nearest):

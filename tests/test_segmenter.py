@@ -117,6 +117,15 @@ def test_an_upright_guess_is_kept(a_pose_fit):
     assert a_pose_fit.prepared_.up_axis == "z"
 
 
+def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
+    # a bent hip gets no thigh cap: a ball round the root ring's centre
+    # would take the buttock and belly (0.45 of the lower torso with it)
+    case = data_synth.generate_case("squat", seed=2)
+    fit = Segmenter().fit(case.points)
+    lower_torso = case.labels == 9
+    assert np.isin(fit.labels_[lower_torso], (6, 8)).mean() < 0.3
+
+
 def test_unknown_override_key_is_refused(a_pose):
     from pcseg.errors import InputError
 
