@@ -372,39 +372,16 @@ def _locate_and_peel(
         MIN_UNDERARM_OFFSET,
     )
     positions.update({key: xyz for key, xyz in placed.items() if key not in override})
-    # the arms were named by their roots' sides. With the arms crossed, each
-    # hand's rings spill onto the other arm's root, so both names are
-    # wrong; the forearms still run to their own elbows' sides. The roots
-    # keep naming the shoulders (underarms, armholes, branches); without
-    # an underarm on either side the swapped arms could not be peeled
-    # from them, so the names stay
-    forearm = FOREARM_SHARE * float(np.linalg.norm(neck - positions["fp11"])) / TORSO_SHARE
-    crossed = False
-    if not fixed_sides["arm"] and not misplaced:
-        forearm_sides = [
-            forearm_side(
-                work, graph, distances[named[key].tip], named[key].tip, forearm, neck, left
-            )
-            for key in ("fp1", "fp4")
-        ]
-        crossed = forearm_sides == [-1, 1]
-        if crossed:
-            named["fp1"], named["fp4"] = named["fp4"], named["fp1"]
-            positions["fp1"], positions["fp4"] = positions["fp4"], positions["fp1"]
+    # crossed arms and held hands, which the roots name wrong
+    forearm = FOREARM_SHARE * float(np.linalg.norm(positions["fp13"] - positions["fp11"]))
+    forearm /= TORSO_SHARE
+    hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
+    crossed, held_elbows = False, {}
+    if not fixed_sides["arm"]:
+        crossed, hand_nodes, held_elbows = _arms_named_by_forearms(
+            work, graph, named, positions, distances, d_head, forearm, left, misplaced, override
+        )
     diagnostics["arms_crossed"] = crossed
-    # held hands leave one tip for both, and the other "hand" is the next
-    # tip farthest from the head: its own elbow. Both lower arms then start
-    # at the held hands, and that arm is peeled as a spilled one from there
-    held_elbows = {}
-    hand_nodes = {key: named[key].tip for key in ("fp1", "fp4")}
-    if not fixed_sides["arm"] and not crossed:
-        far_key, near_key = sorted(("fp1", "fp4"), key=lambda k: -d_head[named[k].tip])
-        far_tip, near_tip = named[far_key].tip, named[near_key].tip
-        elbow = held_hand_elbow(work, graph, distances[far_tip], far_tip, near_tip, forearm)
-        if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
-            held_elbows[near_key] = elbow
-            hand_nodes[near_key] = far_tip
-            positions[near_key] = work[far_tip].copy()
     diagnostics["hands_joined"] = bool(held_elbows)
     for tip_key, joint_key in zip(TIPS["arm"], JOINTS["arm"], strict=True):
         if joint_key not in override:
@@ -421,7 +398,7 @@ def _locate_and_peel(
         if joint_key in override or under_key in misplaced
     }
     spilled_elbows = _spilled_elbows(
-        work, graph, tree, named, positions, distances, arm_axes, named_left, skip
+        work, graph, tree, named, positions, distances, arm_axes, named_left, skip, forearm
     )
     spilled_elbows.update(held_elbows)
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
@@ -551,7 +528,66 @@ def _locate_and_peel(
     )
 
 
-def _spilled_elbows(work, graph, tree, named, positions, distances, arm_axes, named_left, skip):
+def _arms_named_by_forearms(
+    work, graph, named, positions, distances, d_head, forearm, left, misplaced, override
+):
+    """Crossed arms and held hands, which the arms' roots name wrong.
+
+    The arms were named by their roots' sides. With the arms crossed, each
+    hand's rings spill onto the other arm's root, so both names are wrong;
+    the forearms still run to their own elbows' sides, and the two hands
+    (``named`` and ``positions`` of ``fp1``, ``fp4``) swap. The roots keep
+    naming the shoulders (underarms, armholes, branches); without an
+    underarm on either side (``misplaced``) the swapped arms could not be
+    peeled from them, so the names stay.
+
+    Held hands leave one tip for both, and the other "hand" is the next tip
+    farthest from the head: its own elbow. Both lower arms then start at
+    the held hands, and that arm is peeled as a spilled one from its elbow
+    (unless the user gave that elbow).
+
+    Returns
+    -------
+    crossed : bool
+    hand_nodes : dict
+        Hand key -> the working node its lower arm starts from.
+    held_elbows : dict
+        Hand key -> (3,) float, the elbow of the arm whose "hand" was it.
+    """
+    crossed = False
+    if not misplaced:
+        sides = [
+            forearm_side(
+                work,
+                graph,
+                distances[named[key].tip],
+                named[key].tip,
+                forearm,
+                positions["fp13"],
+                left,
+            )
+            for key in TIPS["arm"]
+        ]
+        crossed = sides == [-1, 1]
+        if crossed:
+            named["fp1"], named["fp4"] = named["fp4"], named["fp1"]
+            positions["fp1"], positions["fp4"] = positions["fp4"], positions["fp1"]
+    hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
+    held_elbows = {}
+    if not crossed:
+        far_key, near_key = sorted(TIPS["arm"], key=lambda k: -d_head[named[k].tip])
+        far_tip, near_tip = named[far_key].tip, named[near_key].tip
+        elbow = held_hand_elbow(work, graph, distances[far_tip], far_tip, near_tip, forearm)
+        if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
+            held_elbows[near_key] = elbow
+            hand_nodes[near_key] = far_tip
+            positions[near_key] = work[far_tip].copy()
+    return crossed, hand_nodes, held_elbows
+
+
+def _spilled_elbows(
+    work, graph, tree, named, positions, distances, arm_axes, named_left, skip, reach
+):
     """The elbows of the arms whose hand spilled its rings at a contact.
 
     A hand resting on the body spills its rings at the contact: its root
@@ -559,15 +595,13 @@ def _spilled_elbows(work, graph, tree, named, positions, distances, arm_axes, na
     length, and its elbow (a bend or a share of too short a root distance)
     is wrong too. The head's arm branch, which no contact shortens, bends
     at the elbow or ends there; failing that, the hand's ring at the
-    forearm's length (scaled by the torso) holds it.
+    forearm's length ``reach`` (metres, scaled by the torso) holds it.
 
     Returns
     -------
     elbows : dict
         Hand key (``fp1``, ``fp4``) -> (3,) float, for the spilled arms not in ``skip``.
     """
-    stature = float(np.linalg.norm(positions["fp13"] - positions["fp11"])) / TORSO_SHARE
-    reach = FOREARM_SHARE * stature
     elbows = {}
     for tip_key, under_key, side in (("fp1", "fp3", named_left), ("fp4", "fp6", -named_left)):
         prof = named[tip_key]
