@@ -105,7 +105,9 @@ class Segmenter:
     units : str or float, optional
         Input units (``"m"``, ``"cm"``, ``"mm"`` or metres per unit); guessed when None.
     up : str, optional
-        Input up axis (``"x"``, ``"y"``, ``"z"``, optionally ``"-"``-prefixed); guessed when None.
+        Input up axis (``"x"``, ``"y"``, ``"z"``, optionally ``"-"``-prefixed); guessed when
+        None: from the floor, else the longest extent, unless the head then does not stand
+        over the feet (``UPRIGHT``) and does under another axis.
     landmarks : dict of str to (3,) float, optional
         User landmarks in input coordinates overriding the automatic ones
         (any subset of ``fp1`` ... ``fp13``), as the paper's user interaction.
