@@ -51,6 +51,7 @@ __all__ = [
     "LimbProfile",
     "choose_body_tips",
     "head_over_feet",
+    "usual_underarms",
     "refine_tips",
     "tip_thickness",
     "limb_profile",
@@ -108,6 +109,12 @@ HAND_TIERS = (0.75, 3.0 / 8.0, 0.0)
 #: an underarm lower than this share of the perineum-to-neck axis is not at
 #: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
 MIN_UNDERARM_HEIGHT = 0.5
+#: where the underarms usually are, as shares of the crotch-to-neck length:
+#: height above the crotch (axilla height about 0.73 of stature, crotch 0.47,
+#: over a torso of 0.37), and offset to either side (half a chest breadth of
+#: about 0.17 of stature); the truths of the development cases lie at
+#: 0.62-0.68 and 0.14-0.26
+USUAL_UNDERARM = {"height": 0.7, "offset": 0.22}
 
 RING_STEP = 0.02  # metres
 #: geodesic metres between a hand candidate and either foot (two foot lengths).
@@ -976,6 +983,34 @@ def elbow_on_branch(
     if len(axis) >= 3 and tolerance * reach <= hand_distance[-1] <= reach / tolerance:
         return axis[-1].copy()
     return None
+
+
+def usual_underarms(
+    perineum: np.ndarray, neck: np.ndarray, left: np.ndarray
+) -> dict[int, np.ndarray]:
+    """Where the underarms usually are, by body proportion (``USUAL_UNDERARM``).
+
+    A last resort, for when the body gave none: crossed arms whose hands'
+    rings both spilled onto the chest.
+
+    Parameters
+    ----------
+    perineum, neck : (3,) float
+    left : (3,) float
+        The person's left (unit).
+
+    Returns
+    -------
+    underarms : dict
+        +1 (the person's left) and -1 -> (3,) float, off the body's surface
+        (to be snapped to it).
+    """
+    axis = np.asarray(neck, float) - np.asarray(perineum, float)
+    lateral = left - (left @ axis) / max(float(axis @ axis), 1e-12) * axis
+    lateral = lateral / max(float(np.linalg.norm(lateral)), 1e-12)
+    centre = perineum + USUAL_UNDERARM["height"] * axis
+    offset = USUAL_UNDERARM["offset"] * float(np.linalg.norm(axis)) * lateral
+    return {1: centre + offset, -1: centre - offset}
 
 
 def mirror_misplaced_underarms(

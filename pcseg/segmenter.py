@@ -39,6 +39,7 @@ from .landmarks import (
     neck_centre,
     perineum_node,
     refine_tips,
+    usual_underarms,
     waist_centre,
 )
 from .parts import BACKGROUND, LANDMARK_KEYS
@@ -379,10 +380,29 @@ def _locate_and_peel(
     forearm /= TORSO_SHARE
     hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
     crossed, held_elbows = False, {}
+    user_underarm = bool({"fp3", "fp6"} & set(override))
     if not fixed_sides["arm"]:
         crossed, hand_nodes, held_elbows = _arms_named_by_forearms(
-            work, graph, named, positions, distances, d_head, forearm, left, misplaced, override
+            work,
+            graph,
+            named,
+            positions,
+            distances,
+            d_head,
+            forearm,
+            left,
+            not (misplaced and user_underarm),
+            override,
         )
+    # both roots on the chest: the swapped arms are peeled towards the
+    # underarms' usual places
+    diagnostics["usual_underarms"] = crossed and bool(misplaced)
+    if diagnostics["usual_underarms"]:
+        usual = usual_underarms(positions["fp11"], positions["fp13"], left)
+        for key, side in (("fp3", named_left), ("fp6", -named_left)):
+            positions[key] = work[nearest(usual[side])]
+            confidence[key] = 0.0
+        misplaced = set()
     diagnostics["arms_crossed"] = crossed
     diagnostics["hands_joined"] = bool(held_elbows)
     for tip_key, joint_key in zip(TIPS["arm"], JOINTS["arm"], strict=True):
@@ -531,17 +551,15 @@ def _locate_and_peel(
 
 
 def _arms_named_by_forearms(
-    work, graph, named, positions, distances, d_head, forearm, left, misplaced, override
+    work, graph, named, positions, distances, d_head, forearm, left, may_swap, override
 ):
     """Crossed arms and held hands, which the arms' roots name wrong.
 
     The arms were named by their roots' sides. With the arms crossed, each
     hand's rings spill onto the other arm's root, so both names are wrong;
     the forearms still run to their own elbows' sides, and the two hands
-    (``named`` and ``positions`` of ``fp1``, ``fp4``) swap. The roots keep
-    naming the shoulders (underarms, armholes, branches); without an
-    underarm on either side (``misplaced``) the swapped arms could not be
-    peeled from them, so the names stay.
+    (``named`` and ``positions`` of ``fp1``, ``fp4``) swap, if ``may_swap``.
+    The roots keep naming the shoulders (underarms, armholes, branches).
 
     Held hands leave one tip for both, and the other "hand" is the next tip
     farthest from the head: its own elbow. Both lower arms then start at
@@ -557,7 +575,7 @@ def _arms_named_by_forearms(
         Hand key -> (3,) float, the elbow of the arm whose "hand" was it.
     """
     crossed = False
-    if not misplaced:
+    if may_swap:
         sides = [
             forearm_side(
                 work,

@@ -20,6 +20,7 @@ from pcseg.landmarks import (
     neck_centre,
     perineum_node,
     refine_tips,
+    usual_underarms,
     waist_centre,
 )
 from pcseg.prepare import prepare_scan
@@ -468,3 +469,11 @@ def test_head_over_feet_is_the_cosine_of_the_lean():
     assert head_over_feet(points, 0, [1, 2], UP) == pytest.approx(1.0)
     assert head_over_feet(points, 3, [1, 2], UP) == pytest.approx(np.sqrt(0.5))
     assert head_over_feet(points, 0, [0, 0], UP) == 0.0
+
+
+def test_usual_underarms_stand_by_proportion_either_side_of_the_torso_axis():
+    perineum, neck = np.array([0.0, 0.0, 0.9]), np.array([0.0, 0.0, 1.5])
+    # a "left" that leans along the axis still gives a level offset
+    usual = usual_underarms(perineum, neck, np.array([0.8, 0.0, 0.6]))
+    assert np.allclose(usual[1], [0.132, 0.0, 1.32])
+    assert np.allclose(usual[-1], [-0.132, 0.0, 1.32])

@@ -126,6 +126,17 @@ def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
     assert np.isin(fit.labels_[lower_torso], (6, 8)).mean() < 0.3
 
 
+def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
+    # both hands' rings spill onto the chest, so neither root gives an
+    # underarm: the hands swap all the same, towards the usual underarms
+    case = data_synth.generate_case("arms_crossed", seed=2)
+    fit = Segmenter().fit(case.points)
+    assert fit.diagnostics_["arms_crossed"] and fit.diagnostics_["usual_underarms"]
+    for key in ("fp1", "fp4"):
+        assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 0.05, key
+    assert fit.confidence_["fp3"] == fit.confidence_["fp6"] == 0.0
+
+
 def test_unknown_override_key_is_refused(a_pose):
     from pcseg.errors import InputError
 
