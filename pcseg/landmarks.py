@@ -655,7 +655,7 @@ def head_over_feet(points: np.ndarray, head: int, feet: np.ndarray, up: np.ndarr
     """How upright the body stands: cosine between ``up`` and feet-to-head.
 
     Standing, sitting or squatting, the head is above the feet (0.90-1.0
-    with the true up axis on 462 synthetic cases). Under a wrong up axis
+    with the true up axis on 440 synthetic cases). Under a wrong up axis
     the tips chosen as head and feet are whatever lies highest and lowest
     along it, and the line between them leans.
 

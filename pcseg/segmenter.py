@@ -84,7 +84,7 @@ UP = np.array([0.0, 0.0, 1.0])
 
 #: a guessed up axis is doubted, and another axis tried, when the head
 #: stands over the feet at a lower cosine than this (``head_over_feet``:
-#: 0.90-1.0 under the true axis on 462 development cases, 0.48 and 0.64
+#: 0.90-1.0 under the true axis on 440 development cases, 0.48 and 0.64
 #: for the two squats whose longest extent was not their height)
 UPRIGHT = 0.85
 
