@@ -671,9 +671,7 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
 
     Returns its (roles, tips (5,), distances (5, w), confidence).
     """
-    pool = np.asarray(candidates, dtype=np.int64)
-    keep = alive[pool]
-    pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
+    pool, persistence = _live_candidates(candidates, persistence, alive)
     try:
         roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
         # the legs are alike, so the feet lie alike far from the head
@@ -725,9 +723,7 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     up_axis : str
         An input axis, as ``PreparedScan.up_axis``.
     """
-    pool = np.asarray(candidates, dtype=np.int64)
-    keep = alive[pool]
-    pool, persistence = pool[keep], np.asarray(persistence, dtype=float)[keep]
+    pool, persistence = _live_candidates(candidates, persistence, alive)
 
     def uprightness(axis):
         work = prepared.working_points @ prepared.rotation @ up_rotation(axis).T
@@ -743,6 +739,13 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     scores = {axis: uprightness(axis) for axis in "xyz" if axis != guess.lstrip("-")}
     best = max(scores, key=scores.get)
     return best if scores[best] >= UPRIGHT else guess
+
+
+def _live_candidates(candidates, persistence, alive):
+    """The candidates (c,) int on the main component, with their persistence (c,) float."""
+    pool = np.asarray(candidates, dtype=np.int64)
+    keep = alive[pool]
+    return pool[keep], np.asarray(persistence, dtype=float)[keep]
 
 
 def _angle(a, b):
