@@ -34,7 +34,8 @@ __all__ = [
     "anchor_ring",
     "detour",
     "claim_beyond_armholes",
-    "claim_limb_caps",
+    "cut_thigh_top",
+    "thigh_top_plane",
     "split_limb_at_joint",
     "peel",
     "peel_parts",
@@ -56,9 +57,20 @@ HEAD_HALF_WIDTH = 0.45
 #: onto the belly or the hands); adults' underarms are 0.2-0.3 out.
 MIN_UNDERARM_OFFSET = 0.15
 
-#: a thigh's rounded top reaches this many of its radii from its root
-#: ring's centre (the hip joint's cap, over the groin crease).
-CAP_RADII = 1.5
+#: a straight thigh's top is cut by an oblique plane, not at a ring round
+#: the limb: the groin crease rises from the crotch to the front of the hip
+#: and the hip's side, and the gluteal fold lies low behind. The plane's
+#: normal leans this far from the torso's axis both towards the back and
+#: towards the midline. (Standing poses of the 44 development cases: the
+#: plane that best parts the true thigh from the lower torso leans 32-36
+#: degrees back and 25-37 in, as medians per posture; the foot's ring, 5
+#: and 15.)
+THIGH_TOP_TILT = np.radians(30.0)
+#: the plane passes this many limb radii above the root ring's centre (the
+#: bound ring is 0.7 past the spreading onset) ...
+THIGH_TOP_OFFSET = 0.75
+#: ... and decides within this many limb radii of the root ring's centre
+THIGH_TOP_REACH = 2.5
 
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
@@ -422,33 +434,82 @@ def claim_beyond_armholes(
         remaining &= ~claim
 
 
-def claim_limb_caps(
+def thigh_top_plane(
+    root_centre: np.ndarray,
+    root_radius: float,
+    axis: np.ndarray,
+    front: np.ndarray,
+    outward: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """The oblique plane at the top of a straight thigh.
+
+    Parameters
+    ----------
+    root_centre : (3,) float
+        Centre of the thigh's root ring (where the foot's rings spread).
+    root_radius : float
+        The thigh's radius at the root (``LimbProfile.root_radius``).
+    axis : (3,) float
+        Unit torso axis, perineum to neck.
+    front, outward : (3,) float
+        Unit vectors to the person's front and to this thigh's side; only
+        their parts normal to ``axis`` count.
+
+    Returns
+    -------
+    point : (3,) float
+        ``THIGH_TOP_OFFSET`` limb radii up the axis from the root centre.
+    normal : (3,) float
+        Unit; towards the torso. It leans ``THIGH_TOP_TILT`` from the axis
+        towards the back and towards the midline, so the plane rises to the
+        front and the side of the hip.
+    """
+    axis = axis / np.linalg.norm(axis)
+    lean = np.tan(THIGH_TOP_TILT)
+    normal = axis.copy()
+    for direction in (front, outward):
+        flat = direction - (direction @ axis) * axis
+        normal -= lean * flat / np.linalg.norm(flat)
+    point = root_centre + THIGH_TOP_OFFSET * root_radius * axis
+    return point, normal / np.linalg.norm(normal)
+
+
+def cut_thigh_top(
     points: np.ndarray,
     labels: np.ndarray,
     remaining: np.ndarray,
-    caps: dict[int, tuple[np.ndarray, float]],
+    part: int,
+    plane: tuple[np.ndarray, np.ndarray],
+    region: np.ndarray,
 ) -> None:
-    """Give each limb the rounded top it ends in, in place.
+    """Share a thigh's top and the torso out by a plane, in place.
 
-    A thigh does not end in a flat ring: its top is a cap round the hip
-    joint, and the groin crease and the hip's side rise above the ring
-    where the foot's rings start spreading. What remains within
-    ``CAP_RADII`` limb radii of the root ring's centre is the limb's.
+    Within ``region``, what remains below the plane becomes ``part``, and
+    what ``part`` holds above it remains (for the torso's parts).
 
     Parameters
     ----------
     points : (w, 3) float
     labels : (w,) int
-        Written: the part id of each claimed node.
+        Written.
     remaining : (w,) bool
-        Nodes that may be claimed; claimed nodes are removed.
-    caps : dict
-        Part id -> (root ring centre (3,) float, limb radius at the root).
+        Nodes not yet labelled; written.
+    part : int
+        The thigh's part id.
+    plane : tuple
+        (point (3,) float, unit normal (3,) float towards the torso), as
+        from ``thigh_top_plane``.
+    region : (w,) bool
+        Nodes the plane decides: round the hip, on the thigh's side.
     """
-    for part, (centre, radius) in caps.items():
-        claim = remaining & (np.linalg.norm(points - centre, axis=1) < CAP_RADII * radius)
-        labels[claim] = part
-        remaining &= ~claim
+    point, normal = plane
+    below = region & ((points - point) @ normal < 0.0)
+    take = below & remaining
+    labels[take] = part
+    remaining &= ~take
+    give = region & ~below & (labels == part)
+    labels[give] = BACKGROUND
+    remaining |= give
 
 
 def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:

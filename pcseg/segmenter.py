@@ -45,15 +45,17 @@ from .landmarks import (
 from .parts import BACKGROUND, LANDMARK_KEYS
 from .peel import (
     MIN_UNDERARM_OFFSET,
+    THIGH_TOP_REACH,
     anchor_ring,
     claim_beyond_armholes,
-    claim_limb_caps,
+    cut_thigh_top,
     detour,
     fill_unlabelled,
     peel_parts,
     split_head,
     split_limb_at_joint,
     split_torso_by_sections,
+    thigh_top_plane,
 )
 
 __all__ = ["Segmenter", "segment"]
@@ -74,11 +76,11 @@ FOOT_SYMMETRY = 0.8
 #: lies on near-shortest paths from the fingertip to the elbow, a thigh
 #: under the resting hand does not; the deltoid bulges past the underarm.
 SPILLED_DETOUR = {"lower": 0.06, "upper": 0.15}
-#: a thigh gets its cap (``peel.claim_limb_caps``) while it bends from the
-#: torso's axis by less than this: 1-32 degrees standing and walking, 65-90
-#: sitting and squatting on the development cases, where the caps took
-#: more lower torso than thigh
-CAP_MAX_FLEXION = np.radians(45.0)
+#: a thigh's top is cut at its oblique plane (``peel.thigh_top_plane``)
+#: while the thigh bends from the torso's axis by less than this: 1-32
+#: degrees standing and walking, 65-90 sitting and squatting on the
+#: development cases, where the foot's rings already reach the fold
+THIGH_TOP_MAX_FLEXION = np.radians(45.0)
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -501,22 +503,23 @@ def _locate_and_peel(
         prof = named[tip]
         bones = (distal_axis_point(prof), positions[knee], prof.root_centre)
         split_limb_at_joint(work, labels, parts, bones)
-    # the thighs' rounded tops, over the groin crease and the hip's side,
-    # where the hip is straight: bent (sitting, squatting), the foot's rings
-    # already reach the fold, and a ball round the root ring's centre takes
-    # the buttock and the belly
+    # the thighs' tops, along the groin crease and the gluteal fold, where
+    # the hip is straight: bent (sitting, squatting), the foot's rings
+    # already reach the fold, and the plane would take the buttock and belly
     if "fp11" not in override:
         torso_axis = positions["fp13"] - positions["fp11"]
-        claim_limb_caps(
-            work,
-            labels,
-            remaining,
-            {
-                part: (named[tip].root_centre, named[tip].root_radius)
-                for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10"))
-                if _angle(named[tip].root_centre - positions[knee], torso_axis) < CAP_MAX_FLEXION
-            },
-        )
+        for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10")):
+            prof = named[tip]
+            # the thigh's own side, whatever the user named it
+            side = left if (prof.root_centre - positions["fp11"]) @ left >= 0 else -left
+            if _angle(prof.root_centre - positions[knee], torso_axis) >= THIGH_TOP_MAX_FLEXION:
+                continue
+            plane = thigh_top_plane(prof.root_centre, prof.root_radius, torso_axis, front, side)
+            near = (
+                np.linalg.norm(work - prof.root_centre, axis=1) < THIGH_TOP_REACH * prof.root_radius
+            )
+            region = alive & near & ((work - positions["fp11"]) @ side > 0.0)
+            cut_thigh_top(work, labels, remaining, part, plane, region)
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
         split_torso_by_sections(

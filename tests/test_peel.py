@@ -295,17 +295,48 @@ def test_no_armhole_plane_without_an_underarm_at_the_side():
     assert not labels.any() and remaining.all()
 
 
-def test_a_limb_cap_takes_what_remains_round_its_root_centre():
-    from pcseg.peel import CAP_RADII, claim_limb_caps
+def test_the_thigh_top_plane_rises_to_the_front_and_the_hips_side():
+    from pcseg.peel import THIGH_TOP_OFFSET, THIGH_TOP_TILT, thigh_top_plane
 
-    points, labels, remaining = _torso_grid()
-    labels[0], remaining[0] = 9, False  # peeled before: not claimable
-    centre, radius = np.array([0.1, 0, 0.9]), 0.06
-    claim_limb_caps(points, labels, remaining, {6: (centre, radius)})
-    near = np.linalg.norm(points - centre, axis=1) < CAP_RADII * radius
-    assert 1 < near.sum() < len(points) // 4
-    assert np.array_equal(labels == 6, near & (np.arange(len(points)) != 0))
-    assert np.array_equal(remaining, ~near & (np.arange(len(points)) != 0))
+    root, radius = np.array([0.1, 0.0, 0.9]), 0.08
+    # z up the torso, the person faces +y, this thigh is on the +x side;
+    # front and outward need not be normal to the axis
+    point, normal = thigh_top_plane(
+        root, radius, np.array([0, 0, 2.0]), np.array([0, 1.0, 0.3]), np.array([1.0, 0, -0.2])
+    )
+    assert np.allclose(point, root + [0, 0, THIGH_TOP_OFFSET * radius])
+    assert np.isclose(np.linalg.norm(normal), 1.0)
+    assert np.isclose(np.arctan2(-normal[1], normal[2]), THIGH_TOP_TILT)  # leans back
+    assert np.isclose(np.arctan2(-normal[0], normal[2]), THIGH_TOP_TILT)  # and in
+    # at the plane point's height, the front and the hip's side are below
+    # it (thigh), the back and the crotch's side above it (torso)
+    for offset, thigh in (([0, 0.1, 0], True), ([0.1, 0, 0], True), ([0, -0.1, 0], False)):
+        assert (np.asarray(offset) @ normal < 0) == thigh
+    assert np.array([-0.1, 0, 0]) @ normal > 0
+
+
+def test_cutting_a_thigh_top_moves_nodes_both_ways_inside_the_region_only():
+    from pcseg.peel import cut_thigh_top
+
+    rng = np.random.default_rng(4)
+    points = rng.uniform([-0.2, -0.2, 0.7], [0.2, 0.2, 1.1], (2000, 3))
+    labels = np.where(points[:, 2] < 0.9, 6, 0)  # a flat cut at the foot's ring
+    labels[:50] = 2  # an arm resting there: not the thigh's, not remaining
+    remaining = labels == 0
+    region = np.linalg.norm(points - [0, 0, 0.9], axis=1) < 0.15
+    plane = (np.array([0, 0, 0.9]), np.array([0, -0.5, 1.0]) / np.sqrt(1.25))
+    before = labels.copy()
+    cut_thigh_top(points, labels, remaining, 6, plane, region)
+    below = (points - plane[0]) @ plane[1] < 0
+    inside = region & (before != 2)
+    assert np.array_equal(labels[inside] == 6, below[inside])
+    assert np.array_equal(remaining[inside], ~below[inside])
+    assert np.array_equal(labels[~region], before[~region])  # outside: untouched
+    assert np.array_equal(labels[:50], before[:50])
+    moved_up = inside & below & (before == 0)
+    moved_down = inside & ~below & (before == 6)
+    assert moved_up.sum() > 20 and moved_down.sum() > 20  # both ways, as the premise
+    assert not (remaining & (labels != 0)).any()
 
 
 def test_a_bent_limb_is_split_through_its_joint():

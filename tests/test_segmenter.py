@@ -117,9 +117,17 @@ def test_an_upright_guess_is_kept(a_pose_fit):
     assert a_pose_fit.prepared_.up_axis == "z"
 
 
+def test_a_standing_person_s_thighs_reach_up_the_groin_crease(a_pose, a_pose_fit):
+    # the thigh's top is an oblique plane, higher at the front and the
+    # hip's side; cut at the foot's ring and a ball round the root, this
+    # case's thighs measured IoU 0.82 and 0.69
+    s = score_labels(a_pose_fit.labels_, a_pose.labels, a_pose.points, a_pose.meta["stature_m"])
+    assert np.mean([s.part_iou["left_thigh"], s.part_iou["right_thigh"]]) > 0.78
+
+
 def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
-    # a bent hip gets no thigh cap: a ball round the root ring's centre
-    # would take the buttock and belly (0.45 of the lower torso with it)
+    # a bent hip's thigh is not cut at the oblique thigh-top plane: it
+    # would take the buttock and belly (0.66 of the lower torso with it)
     case = data_synth.generate_case("squat", seed=2)
     fit = Segmenter().fit(case.points)
     lower_torso = case.labels == 9
