@@ -469,7 +469,9 @@ def thigh_top_plane(
     normal = axis.copy()
     for direction in (front, outward):
         flat = direction - (direction @ axis) * axis
-        normal -= lean * flat / np.linalg.norm(flat)
+        size = float(np.linalg.norm(flat))
+        if size > 1e-9:  # a direction along the axis has no lean to give
+            normal -= lean * flat / size
     point = root_centre + THIGH_TOP_OFFSET * root_radius * axis
     return point, normal / np.linalg.norm(normal)
 

@@ -313,6 +313,13 @@ def test_the_thigh_top_plane_rises_to_the_front_and_the_hips_side():
     for offset, thigh in (([0, 0.1, 0], True), ([0.1, 0, 0], True), ([0, -0.1, 0], False)):
         assert (np.asarray(offset) @ normal < 0) == thigh
     assert np.array([-0.1, 0, 0]) @ normal > 0
+    # a front along the axis (a frame gone wrong) leans it only inwards
+    _, normal = thigh_top_plane(
+        root, radius, np.array([0, 0, 1.0]), np.array([0, 0, 1.0]), [1, 0, 0]
+    )
+    assert np.isfinite(normal).all() and np.isclose(
+        np.arctan2(-normal[0], normal[2]), THIGH_TOP_TILT
+    )
 
 
 def test_cutting_a_thigh_top_moves_nodes_both_ways_inside_the_region_only():
