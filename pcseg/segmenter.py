@@ -360,23 +360,10 @@ def _locate_and_peel(
     # the side of the arm named left, against the other arm's root (one
     # root alone can sit across the midline: a hand on the opposite thigh)
     named_left = 1 if (rooted["fp1"].root_centre - rooted["fp4"].root_centre) @ left >= 0 else -1
-    # the underarms: the limb roots' or where the arm branches start
-    for key, side in (("fp3", named_left), ("fp6", -named_left)):
-        if key not in override and side in armpits:
-            positions[key] = higher_underarm(
-                positions[key], work[armpits[side]], positions["fp11"], positions["fp13"]
-            )
+    # the underarms: the limb roots' or where the arm branches start, and
     # one from rings that spilled onto a knee or across the chest takes its
     # partner's place, mirrored
-    placed, misplaced = mirror_misplaced_underarms(
-        {"fp3": positions["fp3"], "fp6": positions["fp6"]},
-        {"fp3": named_left, "fp6": -named_left},
-        positions["fp11"],
-        positions["fp13"],
-        left,
-        MIN_UNDERARM_OFFSET,
-    )
-    positions.update({key: xyz for key, xyz in placed.items() if key not in override})
+    misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
     # crossed arms and held hands, which the roots name wrong
     forearm = FOREARM_SHARE * float(np.linalg.norm(positions["fp13"] - positions["fp11"]))
     forearm /= TORSO_SHARE
@@ -507,19 +494,7 @@ def _locate_and_peel(
     # the hip is straight: bent (sitting, squatting), the foot's rings
     # already reach the fold, and the plane would take the buttock and belly
     if "fp11" not in override:
-        torso_axis = positions["fp13"] - positions["fp11"]
-        for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10")):
-            prof = named[tip]
-            # the thigh's own side, whatever the user named it
-            side = left if (prof.root_centre - positions["fp11"]) @ left >= 0 else -left
-            if _angle(prof.root_centre - positions[knee], torso_axis) >= THIGH_TOP_MAX_FLEXION:
-                continue
-            plane = thigh_top_plane(prof.root_centre, prof.root_radius, torso_axis, front, side)
-            near = (
-                np.linalg.norm(work - prof.root_centre, axis=1) < THIGH_TOP_REACH * prof.root_radius
-            )
-            region = alive & near & ((work - positions["fp11"]) @ side > 0.0)
-            cut_thigh_top(work, labels, remaining, part, plane, region)
+        _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, left)
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
         split_torso_by_sections(
@@ -551,6 +526,72 @@ def _locate_and_peel(
         positions,
         {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS},
     )
+
+
+def _place_underarms(positions, work, armpits, named_left, left, override):
+    """Move the root underarms up to the arm branches' starts, and mirror misplaced ones.
+
+    ``positions["fp3"]`` and ``["fp6"]`` are written, except where the user
+    gave them. The branch start is taken where it lies higher
+    (``higher_underarm``); an underarm then below half the torso or near
+    its midplane takes its partner's place mirrored
+    (``mirror_misplaced_underarms``).
+
+    Parameters
+    ----------
+    positions : dict
+        Landmark key -> (3,) float; needs fp3, fp6, fp11 and fp13.
+    work : (w, 3) float
+    armpits : dict
+        Side (+1 left of the torso, -1 right) -> node where that side's arm
+        branch starts (``arm_branches``).
+    named_left : int
+        +1 if the arm named left (fp1-fp3) is on the torso's left, else -1.
+    left : (3,) float
+    override : dict
+        The user's landmarks.
+
+    Returns
+    -------
+    misplaced : set of str
+        The underarm keys that were misplaced.
+    """
+    sides = {"fp3": named_left, "fp6": -named_left}
+    for key, side in sides.items():
+        if key not in override and side in armpits:
+            positions[key] = higher_underarm(
+                positions[key], work[armpits[side]], positions["fp11"], positions["fp13"]
+            )
+    placed, misplaced = mirror_misplaced_underarms(
+        {key: positions[key] for key in sides},
+        sides,
+        positions["fp11"],
+        positions["fp13"],
+        left,
+        MIN_UNDERARM_OFFSET,
+    )
+    positions.update({key: xyz for key, xyz in placed.items() if key not in override})
+    return misplaced
+
+
+def _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, left):
+    """Cut each straight thigh's top at its oblique plane (``peel.cut_thigh_top``), in place.
+
+    A thigh bent from the torso's axis by ``THIGH_TOP_MAX_FLEXION`` or more
+    is left as it is. The plane decides within ``THIGH_TOP_REACH`` root
+    radii of the root ring's centre, on the thigh's own side of the
+    perineum (whatever the user named the legs).
+    """
+    torso_axis = positions["fp13"] - positions["fp11"]
+    for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10")):
+        prof = named[tip]
+        if _angle(prof.root_centre - positions[knee], torso_axis) >= THIGH_TOP_MAX_FLEXION:
+            continue
+        side = left if (prof.root_centre - positions["fp11"]) @ left >= 0 else -left
+        plane = thigh_top_plane(prof.root_centre, prof.root_radius, torso_axis, front, side)
+        near = np.linalg.norm(work - prof.root_centre, axis=1) < THIGH_TOP_REACH * prof.root_radius
+        region = alive & near & ((work - positions["fp11"]) @ side > 0.0)
+        cut_thigh_top(work, labels, remaining, part, plane, region)
 
 
 def _arms_named_by_forearms(
