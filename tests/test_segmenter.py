@@ -125,6 +125,20 @@ def test_a_standing_person_s_thighs_reach_up_the_groin_crease(a_pose, a_pose_fit
     assert np.mean([s.part_iou["left_thigh"], s.part_iou["right_thigh"]]) > 0.78
 
 
+def test_legs_named_against_their_sides_keep_their_thigh_tops(a_pose, a_pose_fit):
+    # the user swaps the feet's names: each thigh is still cut at the
+    # plane on its own side of the crotch, so the swapped thighs measure as
+    # well against the swapped truth
+    override = {"fp7": a_pose_fit.landmarks_["fp9"], "fp9": a_pose_fit.landmarks_["fp7"]}
+    swapped = Segmenter(landmarks=override).fit(a_pose.points)
+    assert np.mean(swapped.labels_[a_pose_fit.labels_ == 6] == 8) > 0.95  # 0.83 if cut by name
+    truth = a_pose.labels.copy()
+    truth[a_pose.labels == 6], truth[a_pose.labels == 8] = 8, 6
+    truth[a_pose.labels == 5], truth[a_pose.labels == 7] = 7, 5
+    s = score_labels(swapped.labels_, truth, a_pose.points, a_pose.meta["stature_m"])
+    assert np.mean([s.part_iou["left_thigh"], s.part_iou["right_thigh"]]) > 0.78
+
+
 def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
     # a bent hip's thigh is not cut at the oblique thigh-top plane: it
     # would take the buttock and belly (0.66 of the lower torso with it)
