@@ -63,8 +63,8 @@ MIN_UNDERARM_OFFSET = 0.15
 #: normal leans this far from the torso's axis both towards the back and
 #: towards the midline. (Standing poses of the 44 development cases: the
 #: plane that best parts the true thigh from the lower torso leans 32-36
-#: degrees back and 25-37 in, as medians per posture; the foot's ring, 5
-#: and 15.)
+#: degrees back and 25-37 in, as medians per posture; the old cut at the
+#: foot's ring, 5-11 and 3-17.)
 THIGH_TOP_TILT = np.radians(30.0)
 #: the plane passes this many limb radii above the root ring's centre (the
 #: bound ring is 0.7 past the spreading onset) ...
