@@ -5,14 +5,22 @@ the file says which. A person is 1-2.2 m tall (less when sitting or
 squatting), which pins the units; the up axis is the coordinate axis along
 which the body is longest; when two are close (a T-pose is about as wide as
 it is tall) the one along which the surface spreads most, then the
-conventional Z, then Y.
+conventional Z, then Y. ``perpendicular_unit`` gives the body frame's
+directions normal to an axis (the person's left across the torso axis).
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-__all__ = ["UNIT_SCALES", "guess_units", "guess_up_axis", "robust_extent", "up_rotation"]
+__all__ = [
+    "UNIT_SCALES",
+    "guess_units",
+    "guess_up_axis",
+    "perpendicular_unit",
+    "robust_extent",
+    "up_rotation",
+]
 
 #: unit name -> metres per unit.
 UNIT_SCALES: dict[str, float] = {"m": 1.0, "cm": 0.01, "mm": 0.001}
@@ -124,3 +132,23 @@ def up_rotation(up: str) -> np.ndarray:
     if negative:
         rotation = np.diag([1.0, -1.0, -1.0]) @ rotation
     return rotation
+
+
+def perpendicular_unit(vector: np.ndarray, axis: np.ndarray) -> np.ndarray:
+    """The direction of ``vector``'s part normal to ``axis``.
+
+    Parameters
+    ----------
+    vector, axis : (3,) float
+        ``axis`` need not be unit.
+
+    Returns
+    -------
+    direction : (3,) float
+        Unit; zeros when ``vector`` lies along ``axis``.
+    """
+    axis = np.asarray(axis, dtype=float)
+    axis = axis / np.linalg.norm(axis)
+    flat = np.asarray(vector, dtype=float) - (vector @ axis) * axis
+    size = float(np.linalg.norm(flat))
+    return flat / size if size > 1e-9 else np.zeros(3)

@@ -44,6 +44,7 @@ from scipy import sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
+from .frame import perpendicular_unit
 from .geodesic import largest_components
 from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreading_onset
 
@@ -1006,8 +1007,7 @@ def usual_underarms(
         (to be snapped to it).
     """
     axis = np.asarray(neck, float) - np.asarray(perineum, float)
-    lateral = left - (left @ axis) / max(float(axis @ axis), 1e-12) * axis
-    lateral = lateral / max(float(np.linalg.norm(lateral)), 1e-12)
+    lateral = perpendicular_unit(left, axis)
     centre = perineum + USUAL_UNDERARM["height"] * axis
     offset = USUAL_UNDERARM["offset"] * float(np.linalg.norm(axis)) * lateral
     return {1: centre + offset, -1: centre - offset}
@@ -1054,8 +1054,7 @@ def mirror_misplaced_underarms(
     if length == 0:
         return dict(underarms), set(underarms)
     axis = axis / length
-    lateral = left - (left @ axis) * axis
-    lateral /= np.linalg.norm(lateral)
+    lateral = perpendicular_unit(left, axis)
     placed = {
         key: float((xyz - perineum) @ axis) >= min_height * length
         and sides[key] * float((xyz - neck) @ lateral) >= min_offset * length

@@ -26,6 +26,7 @@ from scipy import sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
+from .frame import perpendicular_unit
 from .parts import BACKGROUND, PART_BOUNDING_LANDMARKS
 
 log = logging.getLogger(__name__)
@@ -415,8 +416,7 @@ def claim_beyond_armholes(
     axis = neck - perineum
     length = float(np.linalg.norm(axis))
     axis = axis / length
-    lateral = left - (left @ axis) * axis
-    lateral = lateral / np.linalg.norm(lateral)
+    lateral = perpendicular_unit(left, axis)
     offsets = {
         part: float((xyz - perineum) @ (side * lateral)) / length
         for part, (xyz, side) in underarms.items()
@@ -467,11 +467,8 @@ def thigh_top_plane(
     axis = axis / np.linalg.norm(axis)
     lean = np.tan(THIGH_TOP_TILT)
     normal = axis.copy()
-    for direction in (front, outward):
-        flat = direction - (direction @ axis) * axis
-        size = float(np.linalg.norm(flat))
-        if size > 1e-9:  # a direction along the axis has no lean to give
-            normal -= lean * flat / size
+    for direction in (front, outward):  # one along the axis has no lean to give
+        normal -= lean * perpendicular_unit(direction, axis)
     point = root_centre + THIGH_TOP_OFFSET * root_radius * axis
     return point, normal / np.linalg.norm(normal)
 

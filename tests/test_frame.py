@@ -55,3 +55,15 @@ def test_up_axis_ignores_point_order(body_points, rng):
     assert guess_up_axis(body_points[rng.permutation(len(body_points))]) == guess_up_axis(
         body_points
     )
+
+
+def test_perpendicular_unit_drops_the_axis_part_and_normalises():
+    from pcseg.frame import perpendicular_unit
+
+    out = perpendicular_unit(np.array([2.0, 0.0, 3.0]), np.array([0.0, 0.0, 5.0]))
+    assert np.allclose(out, [1.0, 0.0, 0.0])
+    tilted = perpendicular_unit(np.array([0.0, 1.0, 1.0]), np.array([0.0, 1.0, 0.0]))
+    assert np.allclose(tilted, [0.0, 0.0, 1.0])
+    assert np.array_equal(
+        perpendicular_unit(np.array([0, 0, 2.0]), np.array([0, 0, 1.0])), np.zeros(3)
+    )
