@@ -73,6 +73,7 @@ __all__ = [
     "elbow_on_branch",
     "forearm_side",
     "held_hand_elbow",
+    "HELD_HANDS",
     "mirror_misplaced_underarms",
 ]
 
@@ -116,6 +117,15 @@ MIN_UNDERARM_HEIGHT = 0.5
 #: about 0.17 of stature); the truths of the development cases lie at
 #: 0.62-0.68 and 0.14-0.26
 USUAL_UNDERARM = {"height": 0.7, "offset": 0.22}
+
+#: held hands against their elbow, taken for the other hand (``held_hand_elbow``):
+#: the elbow lies ``apart`` forearm lengths from the hands along the body,
+#: at least ``rise`` forearm lengths nearer the head, and the hands lie at
+#: most ``midline`` times as far from the body's midline as it does.
+#: Development cases (seeds 101, 17171): held hands 0.85-1.20 forearms
+#: apart, 0.31-0.57 nearer, midline share 0.0-0.54; crossed arms' hands
+#: share 0.8-1.2; hands on the hips 0.01-0.15 nearer.
+HELD_HANDS = {"apart": (0.7, 1.4), "rise": 0.25, "midline": 0.6}
 
 RING_STEP = 0.02  # metres
 #: geodesic metres between a hand candidate and either foot (two foot lengths).
@@ -898,49 +908,57 @@ def forearm_side(
 
 def held_hand_elbow(
     points: np.ndarray,
-    graph: sparse.csr_matrix,
     d_hand: np.ndarray,
+    d_head: np.ndarray,
     tip: int,
     other: int,
     reach: float,
-    min_straight: float = 0.75,
+    neck: np.ndarray,
+    left: np.ndarray,
     max_gap: float = 0.1,
 ) -> np.ndarray | None:
     """The elbow that was taken for the other hand, when the hands are held together.
 
     Held hands touch, so HKS and the tips' minimum separation leave one tip
     for both, and the other "hand" is the next tip farthest from the head:
-    the other arm's elbow. It lies one straight forearm from the held
-    hands: on a piece of their ring ``reach`` away whose centre lies
-    nearly that far from the tip (rings that spilled across a contact
-    turned back on the way).
+    the other arm's elbow. Three things tell it from a second hand
+    (``HELD_HANDS``): it lies about one forearm from the held hands along
+    the body; it is nearer the head than they are; and the held hands lie
+    in front of the body's midline while the elbow is out at its side
+    (crossed arms rest each hand on the other arm, as far out as the
+    elbows; hands on the hips lie as far from the head as each other).
 
     Parameters
     ----------
     points : (w, 3) float
-    graph : (w, w) sparse matrix
-    d_hand : (w,) float
-        Geodesic distance from the hand's tip.
+    d_hand, d_head : (w,) float
+        Geodesic distance from the hand's tip and from the top of the head.
     tip, other : int
-        The hand's tip and the other hand's.
+        The hand's tip (the one farther from the head) and the other hand's.
     reach : float
         Tip-to-elbow length, metres.
-    min_straight : float
-        The piece's centre lies at least this share of ``reach`` from the tip.
+    neck, left : (3,) float
+        Neck base centre; the person's left (unit).
     max_gap : float
-        Metres between the other tip and the piece's centre (about an arm's
-        radius and a ring's width).
+        Metres round the other tip whose points' centre is the elbow (about
+        an arm's diameter and a ring's width: the tip lies on the elbow's
+        surface, the landmark at the joint inside).
 
     Returns
     -------
     elbow : (3,) float or None
-        The piece's centre, or None when the other tip lies on no such piece.
+        The centre of the points round the other tip, or None when the two
+        tips look like two hands.
     """
-    for centre in _ring_piece_centres(points, graph, d_hand, reach):
-        straight = np.linalg.norm(centre - points[tip]) >= min_straight * reach
-        if straight and np.linalg.norm(points[other] - centre) <= max_gap:
-            return centre
-    return None
+    shortest, longest = HELD_HANDS["apart"]
+    if not shortest * reach <= d_hand[other] <= longest * reach:
+        return None
+    if d_head[tip] - d_head[other] < HELD_HANDS["rise"] * reach:
+        return None
+    offset = np.abs((points[[tip, other]] - neck) @ left)
+    if offset[0] > HELD_HANDS["midline"] * offset[1]:
+        return None
+    return points[np.linalg.norm(points - points[other], axis=1) <= max_gap].mean(axis=0)
 
 
 def elbow_on_branch(

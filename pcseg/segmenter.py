@@ -81,6 +81,9 @@ SPILLED_DETOUR = {"lower": 0.06, "upper": 0.15}
 #: degrees standing and walking, 65-90 sitting and squatting on the
 #: development cases, where the foot's rings already reach the fold
 THIGH_TOP_MAX_FLEXION = np.radians(45.0)
+#: metres between the user's two hands below which they are held together
+#: (the true tips of held hands lie 2-4 cm apart; free hands far more)
+USER_HELD_GAP = 0.1
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -276,12 +279,23 @@ def _locate_and_peel(
     }
     fixed_sides: dict[str, dict[int, str]] = {"arm": {}, "leg": {}}
     for kind, (left_key, right_key) in TIPS.items():
-        for key in (left_key, right_key):
-            if key in override:
-                node = nearest(override[key])
-                slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
-                limbs[kind][slot] = node
-                fixed_sides[kind][slot] = key
+        given = [key for key in (left_key, right_key) if key in override]
+        if (
+            kind == "arm"
+            and len(given) == 2
+            and _held_by_user(override[left_key], override[right_key])
+        ):
+            # hands held together: one tip for both, named and matched to
+            # their elbows as found (the user's points are kept as landmarks)
+            node = nearest(override[left_key])
+            slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
+            limbs[kind][slot] = node
+            continue
+        for key in given:
+            node = nearest(override[key])
+            slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
+            limbs[kind][slot] = node
+            fixed_sides[kind][slot] = key
     # the refined tips' distances are at hand; only user tips need their own
     distances = {int(t): d for t, d in zip(tips, tip_d, strict=True)}
     for node in (n for kind in limbs for n in limbs[kind] if n not in distances):
@@ -594,6 +608,11 @@ def _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, lef
         cut_thigh_top(work, labels, remaining, part, plane, region)
 
 
+def _held_by_user(left_hand, right_hand):
+    """Whether the user's two hands (``(3,)`` working points) lie together, as held hands do."""
+    return float(np.linalg.norm(np.asarray(left_hand) - np.asarray(right_hand))) < USER_HELD_GAP
+
+
 def _arms_named_by_forearms(
     work, graph, named, positions, distances, d_head, forearm, left, may_swap, override
 ):
@@ -606,9 +625,10 @@ def _arms_named_by_forearms(
     The roots keep naming the shoulders (underarms, armholes, branches).
 
     Held hands leave one tip for both, and the other "hand" is the next tip
-    farthest from the head: its own elbow. Both lower arms then start at
-    the held hands, and that arm is peeled as a spilled one from its elbow
-    (unless the user gave that elbow).
+    farthest from the head: its own elbow. They are looked for first, as
+    the forearms of held hands run to either side like crossed ones. Both
+    lower arms then start at the held hands, and that arm is peeled as a
+    spilled one from its elbow (unless the user gave that elbow).
 
     Returns
     -------
@@ -618,6 +638,19 @@ def _arms_named_by_forearms(
     held_elbows : dict
         Hand key -> (3,) float, the elbow of the arm whose "hand" was it.
     """
+    hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
+    held_elbows = {}
+    far_key, near_key = sorted(TIPS["arm"], key=lambda k: -d_head[named[k].tip])
+    far_tip, near_tip = named[far_key].tip, named[near_key].tip
+    elbow = held_hand_elbow(
+        work, distances[far_tip], d_head, far_tip, near_tip, forearm, positions["fp13"], left
+    )
+    if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
+        held_elbows[near_key] = elbow
+        hand_nodes[near_key] = far_tip
+        if near_key not in override:
+            positions[near_key] = work[far_tip].copy()
+        return False, hand_nodes, held_elbows
     crossed = False
     if may_swap:
         sides = [
@@ -636,16 +669,7 @@ def _arms_named_by_forearms(
         if crossed:
             named["fp1"], named["fp4"] = named["fp4"], named["fp1"]
             positions["fp1"], positions["fp4"] = positions["fp4"], positions["fp1"]
-    hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
-    held_elbows = {}
-    if not crossed:
-        far_key, near_key = sorted(TIPS["arm"], key=lambda k: -d_head[named[k].tip])
-        far_tip, near_tip = named[far_key].tip, named[near_key].tip
-        elbow = held_hand_elbow(work, graph, distances[far_tip], far_tip, near_tip, forearm)
-        if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
-            held_elbows[near_key] = elbow
-            hand_nodes[near_key] = far_tip
-            positions[near_key] = work[far_tip].copy()
+            hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
     return crossed, hand_nodes, held_elbows
 
 

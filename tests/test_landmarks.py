@@ -408,28 +408,45 @@ def test_two_slim_candidates_on_one_hand_leave_the_other_to_a_thick_one(t_pose):
     assert sorted(tips[list(roles["hands"])]) == sorted([fingertips, shoulder])
 
 
+def _held_hand_check(points, graph, tip, other, reach):
+    """``held_hand_elbow`` for the stick people: neck at 1.45 m, left along +x."""
+    d_head = geodesic_distances(graph, int(np.argmax(points[:, 2])))
+    d_hand = geodesic_distances(graph, tip)
+    neck, left = np.array([0.0, 0, 1.45]), np.array([1.0, 0, 0])
+    return held_hand_elbow(points, d_hand, d_head, tip, other, reach, neck, left)
+
+
 def test_the_elbow_taken_for_a_held_hand_is_one_forearm_from_the_hands():
     points = _working_set(HANDS_HELD, 6)
     graph = geodesic_graph(points)
     near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
     tip, right_elbow = near([0.05, -0.33, 0.98]), near([-0.28, -0.06, 1.1])
-    d_hand = geodesic_distances(graph, tip)
     # the right hand touches the left: one tip for both, and the right
-    # elbow was the next tip farthest from the head
-    elbow = held_hand_elbow(points, graph, d_hand, tip, right_elbow, 0.42)
-    assert np.linalg.norm(elbow - [-0.24, -0.05, 1.12]) < 0.08, elbow
-    # the right hand itself is no elbow
-    assert held_hand_elbow(points, graph, d_hand, tip, near([-0.05, -0.33, 0.98]), 0.42) is None
+    # elbow (its outside) was the next tip farthest from the head; the
+    # landmark is the joint inside it
+    elbow = _held_hand_check(points, graph, tip, right_elbow, 0.42)
+    assert np.linalg.norm(elbow - [-0.24, -0.05, 1.12]) < 0.04, elbow
+    # the right hand itself is no elbow: beside the left, as far from the head
+    assert _held_hand_check(points, graph, tip, near([-0.05, -0.33, 0.98]), 0.42) is None
+    # nor is the elbow held at a forearm the body does not have
+    assert _held_hand_check(points, graph, tip, right_elbow, 0.25) is None
 
 
-def test_a_hand_on_the_other_hip_is_no_held_hand_s_elbow(hands_on_hips):
+def test_hands_on_the_hips_or_crossed_arms_are_no_held_hands(hands_on_hips):
     points, graph = hands_on_hips
     near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
-    left, right = near([0.19, 0, 1.03]), near([-0.19, 0, 1.03])
-    d_hand = geodesic_distances(graph, left)
-    assert held_hand_elbow(points, graph, d_hand, left, right, 0.3) is None
-    # while the left elbow, one forearm up its own arm, would be taken
-    assert held_hand_elbow(points, graph, d_hand, left, near([0.46, 0, 1.18]), 0.3) is not None
+    # as far from the head as each other
+    assert (
+        _held_hand_check(points, graph, near([0.19, 0, 1.03]), near([-0.19, 0, 1.03]), 0.3) is None
+    )
+    points = _working_set(ARMS_CROSSED, 5)
+    graph = geodesic_graph(points)
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    low, high = near([-0.2, -0.22, 1.2]), near([0.2, -0.3, 1.24])
+    # one hand on each upper arm, as far out as the elbows (the higher
+    # hand is nearer the head only by 4 cm)
+    for reach in (0.1, 0.2, 0.3, 0.4):
+        assert _held_hand_check(points, graph, low, high, reach) is None, reach
 
 
 def test_persistent_hands_win_over_a_knee_farther_from_the_head():

@@ -77,10 +77,10 @@ def test_user_landmarks_override_the_automatic_ones(a_pose, a_pose_fit):
     assert np.mean(swapped.labels_[upper_auto] == 4) > 0.8
 
 
-def test_swapped_hands_take_their_upper_arms_along_with_hands_joined():
-    # the upper arms of held hands come partly from the head's view of the
-    # arms, by side: they must follow the user's names too
-    case = data_synth.generate_case("hands_joined", seed=3)
+def test_swapped_hands_take_their_upper_arms_along_with_hands_on_hips():
+    # the upper arms of hands resting on the body come partly from the
+    # head's view of the arms, by side: they must follow the user's names too
+    case = data_synth.generate_case("hands_on_hips", seed=3)
     auto = Segmenter().fit(case.points)
     override = {"fp1": auto.landmarks_["fp4"], "fp4": auto.landmarks_["fp1"]}
     swapped = Segmenter(landmarks=override).fit(case.points)
@@ -88,6 +88,24 @@ def test_swapped_hands_take_their_upper_arms_along_with_hands_joined():
         was = auto.labels_ == before
         assert was.sum() > 200
         assert np.mean(swapped.labels_[was] == after) > 0.95, before
+
+
+def test_held_hands_the_user_gives_stay_held():
+    # held hands leave one tip for both, and the other "hand" found is an
+    # elbow; the user's two hands, a few centimetres apart, name no sides:
+    # they are matched to the elbows as found and kept as landmarks
+    case = data_synth.generate_case("hands_joined", seed=3)
+    auto = Segmenter().fit(case.points)
+    assert auto.diagnostics_["hands_joined"]
+    given_back = Segmenter(landmarks={k: auto.landmarks_[k] for k in ("fp1", "fp4")})
+    assert np.array_equal(given_back.fit(case.points).labels_, auto.labels_)
+    true_hands = {k: case.landmarks[k] for k in ("fp1", "fp4")}
+    fit = Segmenter(landmarks=true_hands).fit(case.points)
+    assert fit.diagnostics_["hands_joined"]
+    for key in true_hands:
+        assert np.allclose(fit.landmarks_[key], true_hands[key])
+    # as well segmented as the automatic hands (0.73 when the two fixed the sides)
+    assert np.mean(fit.labels_ == case.labels) > np.mean(auto.labels_ == case.labels) - 0.02
 
 
 def test_crossed_arms_name_each_hand_by_its_own_arm():
