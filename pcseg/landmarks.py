@@ -61,6 +61,9 @@ __all__ = [
     "neck_centre",
     "waist_centre",
     "JOINT_SHARE",
+    "share_joint",
+    "arm_joint",
+    "MIN_BEND_REACH",
     "arm_branches",
     "distal_axis_point",
     "higher_underarm",
@@ -91,6 +94,11 @@ TORSO_SHARE = 0.37
 
 #: a limb axis that turns by more than this (radians) is bent at that ring.
 BEND_THRESHOLD = np.radians(30.0)
+
+#: an arm's bend nearer the hand than this many forearm lengths is no
+#: elbow (``arm_joint``); on the development cases 0.5, 0.6 and 0.7 gave the
+#: same labels
+MIN_BEND_REACH = 0.6
 
 #: the shares of the tip-to-root length searched for the joint's bend, past
 #: the wrist's or the ankle's (0.25 and 0.22 of it, same sources)
@@ -343,7 +351,7 @@ def limb_profile(
     if from_bend:
         joint_ring = lo + int(np.nanargmax(np.nan_to_num(window, nan=-1.0)))
     else:
-        joint_ring = int(round(JOINT_SHARE[kind] * root_distance / RING_STEP))
+        joint_ring = _share_ring(root_distance, root, kind)
     joint_ring = int(np.clip(joint_ring, 1, root))
     joint = _ring_centre(rings, joint_ring)
     return LimbProfile(
@@ -358,6 +366,55 @@ def limb_profile(
         root_jump=root_jump,
         rings=rings,
     )
+
+
+def arm_joint(profile: LimbProfile, along: float, reach: float) -> tuple[np.ndarray, bool]:
+    """The elbow of an arm's profile, unless its bend lies too near the hand.
+
+    A hand resting on the thigh spills its rings there, and their centres
+    swing over and back: a "bend" at the wrist. The elbow lies about a
+    forearm's length from the hand, so a bend nearer than
+    ``MIN_BEND_REACH`` forearms gives way to the share (:func:`share_joint`).
+
+    Parameters
+    ----------
+    profile : LimbProfile
+        The arm's, from its hand.
+    along : float
+        Geodesic metres from the hand's tip to ``profile.joint``.
+    reach : float
+        Tip-to-elbow length expected, metres.
+
+    Returns
+    -------
+    joint : (3,) float
+    from_bend : bool
+    """
+    if profile.joint_from_bend and along < MIN_BEND_REACH * reach:
+        return share_joint(profile, "arm"), False
+    return profile.joint, profile.joint_from_bend
+
+
+def share_joint(profile: LimbProfile, kind: str) -> np.ndarray:
+    """The joint at its anthropometric share of the tip-to-root length (``JOINT_SHARE``).
+
+    Parameters
+    ----------
+    profile : LimbProfile
+    kind : {"arm", "leg"}
+
+    Returns
+    -------
+    joint : (3,) float
+        Centre of the ring at that share (or of the nearest ring with nodes).
+    """
+    root = int(np.argmin(np.abs(profile.rings.distance - profile.root_distance)))
+    return _ring_centre(profile.rings, _share_ring(profile.root_distance, root, kind))
+
+
+def _share_ring(root_distance: float, root: int, kind: str) -> int:
+    """Index of the ring at ``JOINT_SHARE`` of the tip-to-root length, within ``[1, root]``."""
+    return int(np.clip(round(JOINT_SHARE[kind] * root_distance / RING_STEP), 1, max(1, root)))
 
 
 def _ring_centre(rings: Rings, i: int) -> np.ndarray:

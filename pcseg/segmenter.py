@@ -25,6 +25,7 @@ from .landmarks import (
     HAND_REFINE_LIMIT,
     TORSO_SHARE,
     arm_branches,
+    arm_joint,
     choose_body_tips,
     distal_axis_point,
     elbow_at_reach,
@@ -411,8 +412,10 @@ def _locate_and_peel(
     for tip_key, joint_key in zip(TIPS["arm"], JOINTS["arm"], strict=True):
         if joint_key not in override:
             prof = named[tip_key]
-            positions[joint_key] = prof.joint
-            confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
+            along = float(distances[prof.tip][nearest(prof.joint)])
+            joint, from_bend = arm_joint(prof, along, forearm)
+            positions[joint_key] = joint
+            confidence[joint_key] = confidence[tip_key] * (1.0 if from_bend else 0.7)
 
     # a hand resting on the body spills its rings at the contact, and its
     # elbow is sought again; without an underarm to aim at (both spilled),

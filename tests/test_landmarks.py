@@ -1,11 +1,14 @@
 """pcseg.landmarks: limb profiles, neck, waist, facing and the arm branches on hand-built bodies."""
 
+import dataclasses
+
 import numpy as np
 import pytest
 
 from pcseg.geodesic import geodesic_distances, geodesic_graph
 from pcseg.landmarks import (
     arm_branches,
+    arm_joint,
     choose_body_tips,
     distal_axis_point,
     elbow_at_reach,
@@ -20,6 +23,7 @@ from pcseg.landmarks import (
     neck_centre,
     perineum_node,
     refine_tips,
+    share_joint,
     usual_underarms,
     waist_centre,
 )
@@ -90,6 +94,26 @@ def hands_on_hips():
     points = _working_set(HANDS_ON_HIPS, 4)
     graph = geodesic_graph(points)
     return points, graph
+
+
+def test_a_bend_nearer_the_hand_than_a_forearm_gives_way_to_the_share(t_pose):
+    points, graph = t_pose
+    tip = int(np.argmax(points[:, 0]))
+    d_tip = geodesic_distances(graph, tip)
+    prof = limb_profile(points, d_tip, tip, "arm")
+    # a straight arm's joint is the share's
+    assert not prof.joint_from_bend
+    assert np.allclose(share_joint(prof, "arm"), prof.joint)
+    # a bend found 0.1 m from the hand (rings that spilled at a contact)
+    wrist = prof.rings.centres[5]
+    spilled = dataclasses.replace(prof, joint=wrist, joint_from_bend=True)
+    joint, from_bend = arm_joint(spilled, 0.1, reach=0.4)
+    assert not from_bend and np.allclose(joint, prof.joint)
+    # one a forearm away is kept
+    elbow = prof.rings.centres[20]
+    bent = dataclasses.replace(prof, joint=elbow, joint_from_bend=True)
+    joint, from_bend = arm_joint(bent, 0.41, reach=0.4)
+    assert from_bend and np.allclose(joint, elbow)
 
 
 def test_arm_root_is_where_the_rings_meet_the_torso(t_pose):
