@@ -61,7 +61,6 @@ __all__ = [
     "neck_centre",
     "waist_centre",
     "JOINT_SHARE",
-    "share_joint",
     "arm_joint",
     "MIN_BEND_REACH",
     "arm_branches",
@@ -351,7 +350,7 @@ def limb_profile(
     if from_bend:
         joint_ring = lo + int(np.nanargmax(np.nan_to_num(window, nan=-1.0)))
     else:
-        joint_ring = _share_ring(root_distance, root, kind)
+        joint_ring = int(round(JOINT_SHARE[kind] * root_distance / RING_STEP))
     joint_ring = int(np.clip(joint_ring, 1, root))
     joint = _ring_centre(rings, joint_ring)
     return LimbProfile(
@@ -369,12 +368,19 @@ def limb_profile(
 
 
 def arm_joint(profile: LimbProfile, along: float, reach: float) -> tuple[np.ndarray, bool]:
-    """The elbow of an arm's profile, unless its bend lies too near the hand.
+    """The elbow of an arm from its hand's rings: a bend a forearm away, else a length.
 
     A hand resting on the thigh spills its rings there, and their centres
     swing over and back: a "bend" at the wrist. The elbow lies about a
     forearm's length from the hand, so a bend nearer than
-    ``MIN_BEND_REACH`` forearms gives way to the share (:func:`share_joint`).
+    ``MIN_BEND_REACH`` forearms is no elbow.
+
+    Without a bend, the elbow is the ring the longer of two lengths from
+    the hand: the forearm's ``reach``, and ``JOINT_SHARE`` of the
+    tip-to-root length. Each errs short in its own way: the root comes
+    early where the rings meet the torso's side (an arm held down at an
+    angle, a hand on the body), the torso, which ``reach`` is scaled by,
+    is shorter in a crouch.
 
     Parameters
     ----------
@@ -390,31 +396,12 @@ def arm_joint(profile: LimbProfile, along: float, reach: float) -> tuple[np.ndar
     joint : (3,) float
     from_bend : bool
     """
-    if profile.joint_from_bend and along < MIN_BEND_REACH * reach:
-        return share_joint(profile, "arm"), False
-    return profile.joint, profile.joint_from_bend
-
-
-def share_joint(profile: LimbProfile, kind: str) -> np.ndarray:
-    """The joint at its anthropometric share of the tip-to-root length (``JOINT_SHARE``).
-
-    Parameters
-    ----------
-    profile : LimbProfile
-    kind : {"arm", "leg"}
-
-    Returns
-    -------
-    joint : (3,) float
-        Centre of the ring at that share (or of the nearest ring with nodes).
-    """
+    if profile.joint_from_bend and along >= MIN_BEND_REACH * reach:
+        return profile.joint, True
+    length = max(reach, JOINT_SHARE["arm"] * profile.root_distance)
     root = int(np.argmin(np.abs(profile.rings.distance - profile.root_distance)))
-    return _ring_centre(profile.rings, _share_ring(profile.root_distance, root, kind))
-
-
-def _share_ring(root_distance: float, root: int, kind: str) -> int:
-    """Index of the ring at ``JOINT_SHARE`` of the tip-to-root length, within ``[1, root]``."""
-    return int(np.clip(round(JOINT_SHARE[kind] * root_distance / RING_STEP), 1, max(1, root)))
+    ring = int(np.clip(np.argmin(np.abs(profile.rings.distance - length)), 1, max(1, root)))
+    return _ring_centre(profile.rings, ring), False
 
 
 def _ring_centre(rings: Rings, i: int) -> np.ndarray:

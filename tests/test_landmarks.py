@@ -7,6 +7,7 @@ import pytest
 
 from pcseg.geodesic import geodesic_distances, geodesic_graph
 from pcseg.landmarks import (
+    JOINT_SHARE,
     arm_branches,
     arm_joint,
     choose_body_tips,
@@ -23,7 +24,6 @@ from pcseg.landmarks import (
     neck_centre,
     perineum_node,
     refine_tips,
-    share_joint,
     usual_underarms,
     waist_centre,
 )
@@ -96,19 +96,26 @@ def hands_on_hips():
     return points, graph
 
 
-def test_a_bend_nearer_the_hand_than_a_forearm_gives_way_to_the_share(t_pose):
+def test_an_arm_s_elbow_is_a_bend_a_forearm_away_else_the_longer_length(t_pose):
     points, graph = t_pose
     tip = int(np.argmax(points[:, 0]))
     d_tip = geodesic_distances(graph, tip)
     prof = limb_profile(points, d_tip, tip, "arm")
-    # a straight arm's joint is the share's
     assert not prof.joint_from_bend
-    assert np.allclose(share_joint(prof, "arm"), prof.joint)
-    # a bend found 0.1 m from the hand (rings that spilled at a contact)
+    share = JOINT_SHARE["arm"] * prof.root_distance
+
+    def hand_distance(xyz):
+        return d_tip[int(np.argmin(np.linalg.norm(points - xyz, axis=1)))]
+
+    # straight: the share of the tip-to-root length, or a longer forearm
+    for reach, length in ((0.5 * share, share), (share + 0.08, share + 0.08)):
+        joint, from_bend = arm_joint(prof, 0.0, reach)
+        assert not from_bend and abs(hand_distance(joint) - length) < 0.03, reach
+    # a bend 0.1 m from the hand (rings that spilled at a contact) is no elbow
     wrist = prof.rings.centres[5]
     spilled = dataclasses.replace(prof, joint=wrist, joint_from_bend=True)
     joint, from_bend = arm_joint(spilled, 0.1, reach=0.4)
-    assert not from_bend and np.allclose(joint, prof.joint)
+    assert not from_bend and abs(hand_distance(joint) - max(0.4, share)) < 0.03
     # one a forearm away is kept
     elbow = prof.rings.centres[20]
     bent = dataclasses.replace(prof, joint=elbow, joint_from_bend=True)
