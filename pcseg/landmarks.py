@@ -14,7 +14,8 @@ metres with +z up (see :mod:`pcseg.prepare`):
    (:mod:`pcseg.levelsets`): the ring radius jumps where the limb joins the
    torso (its root: underarm, crotch), and the axis bends at the elbow or
    knee; a straight limb puts the joint at its anthropometric share of the
-   tip-to-root length. A hand resting on the body spills its rings there;
+   tip-to-root length (an arm at the longer of that and a forearm,
+   :func:`arm_joint`). A hand resting on the body spills its rings there;
    its elbow is then where the head's arm branch bends or ends
    (:func:`elbow_on_branch`), else on the ring one forearm's length from the
    hand (:func:`elbow_at_reach`), and a spilled underarm is its partner's
@@ -96,7 +97,7 @@ BEND_THRESHOLD = np.radians(30.0)
 
 #: an arm's bend nearer the hand than this many forearm lengths is no
 #: elbow (``arm_joint``); on the development cases 0.5, 0.6 and 0.7 gave the
-#: same labels
+#: same labels (with the share as the fallback)
 MIN_BEND_REACH = 0.6
 
 #: the shares of the tip-to-root length searched for the joint's bend, past
