@@ -281,22 +281,15 @@ def _locate_and_peel(
     fixed_sides: dict[str, dict[int, str]] = {"arm": {}, "leg": {}}
     for kind, (left_key, right_key) in TIPS.items():
         given = [key for key in (left_key, right_key) if key in override]
-        if (
-            kind == "arm"
-            and len(given) == 2
-            and _held_by_user(override[left_key], override[right_key])
-        ):
-            # hands held together: one tip for both, named and matched to
-            # their elbows as found (the user's points are kept as landmarks)
-            node = nearest(override[left_key])
-            slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
-            limbs[kind][slot] = node
-            continue
-        for key in given:
+        # hands held together: one tip for both, named and matched to their
+        # elbows as found (the user's points are kept as landmarks)
+        held = len(given) == 2 and kind == "arm" and _held_by_user(*(override[k] for k in given))
+        for key in given[:1] if held else given:
             node = nearest(override[key])
             slot = int(np.argmin([np.linalg.norm(work[t] - work[node]) for t in limbs[kind]]))
             limbs[kind][slot] = node
-            fixed_sides[kind][slot] = key
+            if not held:
+                fixed_sides[kind][slot] = key
     # the refined tips' distances are at hand; only user tips need their own
     distances = {int(t): d for t, d in zip(tips, tip_d, strict=True)}
     for node in (n for kind in limbs for n in limbs[kind] if n not in distances):
