@@ -97,7 +97,7 @@ BEND_THRESHOLD = np.radians(30.0)
 
 #: an arm's bend nearer the hand than this many forearm lengths is no
 #: elbow (``arm_joint``); on the development cases 0.5, 0.6 and 0.7 gave the
-#: same labels (with the share as the fallback)
+#: same labels (with either fallback, the share alone or the longer length)
 MIN_BEND_REACH = 0.6
 
 #: the shares of the tip-to-root length searched for the joint's bend, past
