@@ -450,7 +450,7 @@ def thigh_top_plane(
     root_radius : float
         The thigh's radius at the root (``LimbProfile.root_radius``).
     axis : (3,) float
-        Unit torso axis, perineum to neck.
+        Torso axis, perineum to neck (any length: it is normalised here).
     front, outward : (3,) float
         Unit vectors to the person's front and to this thigh's side; only
         their parts normal to ``axis`` count.
