@@ -67,6 +67,7 @@ __all__ = [
     "arm_branches",
     "distal_axis_point",
     "higher_underarm",
+    "ring_underarm",
     "elbow_at_reach",
     "FOREARM_SHARE",
     "TORSO_SHARE",
@@ -202,6 +203,71 @@ def distal_axis_point(profile: LimbProfile) -> np.ndarray:
     valid = np.flatnonzero(np.isfinite(centres[:, 0]))
     joint_ring = valid[np.argmin(np.linalg.norm(centres[valid] - profile.joint, axis=1))]
     return centres[valid[np.argmin(np.abs(valid - joint_ring // 2))]]
+
+
+#: cosine between the surface normal and the up axis from which a root
+#: ring's point lies on a level stretch (the arm's underside, the arch of
+#: the armpit), not down the torso's side.
+LEVEL_NORMAL = 0.85
+
+#: cosine between a root ring's axis and the up axis below which the ring
+#: stands upright (its arm within 45 degrees of level).
+UPRIGHT_RING = np.cos(np.radians(45.0))
+
+#: neighbours whose spread gives a point's surface normal.
+NORMAL_NEIGHBOURS = 20
+
+
+def ring_underarm(
+    points: np.ndarray,
+    tree: cKDTree,
+    ring: np.ndarray,
+    shoulder_mid: np.ndarray,
+    up: np.ndarray,
+    level: float | None = None,
+) -> int:
+    """The underarm on an arm's root ring: its lowest point where the surface lies level.
+
+    The root ring of an arm held out sags over the armpit's rounded corner
+    and down the torso's side, where the surface stands upright; the
+    underarm (the lowest point of the arm/torso boundary) lies where the
+    corner has turned level under the arm. Of the ring's points on a level
+    surface (normal within ``level`` of ``up``), the one lowest and nearest
+    the shoulders' midline (``shoulder_mid``, across ``up``) is taken; with
+    none level, the same of all.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    tree : cKDTree
+        Of ``points``.
+    ring : (r,) int
+        Root ring nodes (not empty).
+    shoulder_mid : (3,) float
+    up : (3,) float
+        Unit.
+    level : float, optional
+        Defaults to ``LEVEL_NORMAL``.
+
+    Returns
+    -------
+    node : int
+    """
+    level = LEVEL_NORMAL if level is None else level
+    xyz = points[ring]
+    offset = xyz - shoulder_mid
+    radial = np.linalg.norm(offset - np.outer(offset @ up, up), axis=1)
+    score = xyz @ up + radial
+    _, near = tree.query(xyz, k=min(NORMAL_NEIGHBOURS, len(points)))
+    patches = points[near] - points[near].mean(axis=1, keepdims=True)
+    normals = np.linalg.svd(patches, full_matrices=False)[2][:, 2]
+    flat = np.abs(normals @ up) > level
+    # only a ring that stands upright (an arm held out, not raised or
+    # hanging) sags down the torso's side
+    across = np.linalg.svd(xyz - xyz.mean(axis=0), full_matrices=False)[2][2]
+    if abs(across @ up) < UPRIGHT_RING and flat.any():
+        return int(ring[flat][np.argmin(score[flat])])
+    return int(ring[np.argmin(score)])
 
 
 def higher_underarm(

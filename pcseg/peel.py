@@ -34,7 +34,9 @@ log = logging.getLogger(__name__)
 __all__ = [
     "anchor_ring",
     "detour",
+    "armhole_side",
     "claim_beyond_armholes",
+    "cut_armhole",
     "cut_thigh_top",
     "thigh_top_plane",
     "split_limb_at_joint",
@@ -432,6 +434,106 @@ def claim_beyond_armholes(
         claim = remaining & beyond & ((points - xyz) @ axis > 0.0)
         labels[claim] = part
         remaining &= ~claim
+
+
+#: the armhole's lean: its plane's normal rises above the torso's lateral
+#: direction by ``[0]`` plus ``[1]`` times the upper arm's elevation
+#: (radians; elevation over the plane normal to the torso axis). A linear
+#: fit to the true boundary within 0.15 m of the underarm, 88 development
+#: arms (seed 101, every posture): 24 degrees + 0.45 x elevation,
+#: residual 6.5 degrees.
+ARMHOLE_LEAN = (np.radians(24.0), 0.45)
+
+#: the lean no arm exceeds: raised arms (elevation 77-80 degrees) measured
+#: 44-46, not the 59 of the linear fit.
+MAX_ARMHOLE_LEAN = np.radians(45.0)
+
+#: share of the perineum-to-neck length round the underarm that the
+#: leaning armhole plane re-cuts.
+ARMHOLE_REACH = 0.25
+
+
+def armhole_side(
+    points: np.ndarray,
+    underarm: np.ndarray,
+    elbow: np.ndarray,
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    outward: np.ndarray,
+) -> np.ndarray:
+    """Signed distance to the leaning armhole plane, positive on the arm's side.
+
+    The true upper-arm/torso boundary near the underarm is close to a
+    plane (a linear fit parts 97-99% of the points within 0.15 m), and the
+    plane leans with the arm: its normal rises above the torso's lateral
+    direction by about 34 degrees with the arm held level, 23 in A-pose and
+    -7 with the arm hanging (``ARMHOLE_LEAN``, capped at
+    ``MAX_ARMHOLE_LEAN``: a raised arm's measured 45).
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    underarm, elbow, perineum, neck : (3,) float
+        The plane passes through ``underarm``; the upper arm's elevation is
+        that of underarm to elbow over the plane normal to the torso axis
+        (perineum to neck).
+    outward : (3,) float
+        Direction from the torso's midline towards this arm's side.
+
+    Returns
+    -------
+    side : (w,) float
+        Metres; > 0 beyond the armhole.
+    """
+    axis = neck - perineum
+    axis = axis / np.linalg.norm(axis)
+    lateral = perpendicular_unit(outward, axis)
+    arm = elbow - underarm
+    elevation = float(np.arcsin(np.clip(arm @ axis / max(np.linalg.norm(arm), 1e-9), -1, 1)))
+    lean = min(ARMHOLE_LEAN[0] + ARMHOLE_LEAN[1] * elevation, MAX_ARMHOLE_LEAN)
+    normal = np.cos(lean) * lateral + np.sin(lean) * axis
+    return (points - underarm) @ normal
+
+
+def cut_armhole(
+    points: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    part: int,
+    underarm: np.ndarray,
+    elbow: np.ndarray,
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    outward: np.ndarray,
+) -> None:
+    """Share an upper arm and the torso round its underarm at the leaning armhole, in place.
+
+    Within ``ARMHOLE_REACH`` perineum-to-neck lengths of the underarm and
+    below the neck, the torso's nodes (``remaining``) beyond the plane of
+    :func:`armhole_side` become ``part``, and ``part``'s nodes inside it go
+    back to the torso (unlabelled, ``remaining``). Nothing else moves.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+    remaining : (w,) bool
+    part : int
+        The upper arm's part id.
+    underarm, elbow, perineum, neck, outward : (3,) float
+        As :func:`armhole_side`.
+    """
+    axis = neck - perineum
+    reach = ARMHOLE_REACH * float(np.linalg.norm(axis))
+    zone = (np.linalg.norm(points - underarm, axis=1) < reach) & ((points - neck) @ axis < 0.0)
+    zone &= (labels == part) | remaining
+    beyond = armhole_side(points, underarm, elbow, perineum, neck, outward) > 0.0
+    to_arm = zone & beyond & remaining
+    to_torso = zone & ~beyond & (labels == part)
+    labels[to_arm] = part
+    remaining[to_arm] = False
+    labels[to_torso] = BACKGROUND
+    remaining[to_torso] = True
 
 
 def thigh_top_plane(

@@ -40,6 +40,7 @@ from .landmarks import (
     neck_centre,
     perineum_node,
     refine_tips,
+    ring_underarm,
     usual_underarms,
     waist_centre,
 )
@@ -49,6 +50,7 @@ from .peel import (
     THIGH_TOP_REACH,
     anchor_ring,
     claim_beyond_armholes,
+    cut_armhole,
     cut_thigh_top,
     detour,
     fill_unlabelled,
@@ -350,8 +352,7 @@ def _locate_and_peel(
     for tip_key, key in (("fp1", "fp3"), ("fp4", "fp6")):
         prof = rooted[tip_key]
         ring = prof.root_ring if len(prof.root_ring) else np.array([prof.tip])
-        radial = np.linalg.norm((work[ring] - shoulder_mid)[:, :2], axis=1)
-        positions[key] = work[ring[np.argmin(work[ring, 2] + radial)]]
+        positions[key] = work[ring_underarm(work, tree, ring, shoulder_mid, UP)]
         confidence[key] = confidence[tip_key] * float(np.clip((prof.root_jump - 1.0), 0.0, 1.0))
     positions.update({k: v for k, v in override.items() if k != "fp12"})
     for key in override:
@@ -372,6 +373,7 @@ def _locate_and_peel(
     # one from rings that spilled onto a knee or across the chest takes its
     # partner's place, mirrored
     misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
+    doubted = set(misplaced)
     # crossed arms and held hands, which the roots name wrong
     forearm = FOREARM_SHARE * float(np.linalg.norm(positions["fp13"] - positions["fp11"]))
     forearm /= TORSO_SHARE
@@ -474,6 +476,24 @@ def _locate_and_peel(
         positions["fp13"],
         left,
     )
+    # and round the underarms the armholes lean with the arms (not where
+    # an underarm was mirrored from its partner or the arms cross)
+    for part, under_key, elbow_key, side in (
+        (2, "fp3", "fp2", named_left),
+        (4, "fp6", "fp5", -named_left),
+    ):
+        if not crossed and under_key not in doubted:
+            cut_armhole(
+                work,
+                labels,
+                remaining,
+                part,
+                positions[under_key],
+                positions[elbow_key],
+                positions["fp11"],
+                positions["fp13"],
+                side * left,
+            )
     # the arms whose hand spilled: their two parts are shared out again by
     # bone at the new elbow (the armholes and branches have added to them)
     for tip_key, parts, under_key, joint_key in (

@@ -4,6 +4,7 @@ import dataclasses
 
 import numpy as np
 import pytest
+from scipy.spatial import cKDTree
 
 from pcseg.geodesic import geodesic_distances, geodesic_graph
 from pcseg.landmarks import (
@@ -24,6 +25,7 @@ from pcseg.landmarks import (
     neck_centre,
     perineum_node,
     refine_tips,
+    ring_underarm,
     usual_underarms,
     waist_centre,
 )
@@ -299,6 +301,47 @@ def test_the_higher_underarm_wins_unless_above_the_neck():
     # a branch that starts at the shoulder's top, above the neck base
     shoulder_top = np.array([0.15, 0, 1.52])
     assert np.array_equal(higher_underarm(spilled, shoulder_top, perineum, neck), spilled)
+
+
+def _armpit_corner():
+    """A torso's side wall (x = 0, below z = 1.3) meeting an arm's level underside (z = 1.3).
+
+    Returns the points (w, 3) on a 5 mm grid and an upright ring across the
+    corner: down the wall to z = 1.2 and out along the underside to x = 0.04.
+    """
+    y = np.arange(-0.1, 0.1001, 0.005)
+    wall = np.array([(0.0, b, c) for b in y for c in np.arange(1.1, 1.3, 0.005)])
+    under = np.array([(a, b, 1.3) for b in y for a in np.arange(0.0, 0.2, 0.005)])
+    points = np.vstack([wall, under])
+    ring = np.flatnonzero(
+        ((points[:, 0] == 0) & (points[:, 2] >= 1.2) & (np.abs(points[:, 1]) > 0.04))
+        | ((points[:, 2] == 1.3) & (points[:, 0] <= 0.04) & (np.abs(points[:, 1]) < 0.04))
+    )
+    return points, ring
+
+
+def test_an_upright_root_ring_s_underarm_is_where_the_corner_turns_level():
+    points, ring = _armpit_corner()
+    tree = cKDTree(points)
+    node = ring_underarm(points, tree, ring, np.array([-0.15, 0, 1.4]), UP)
+    # the lowest ring point (z = 1.2) is down the wall; the underarm is on
+    # the level underside, nearest the shoulders' midline
+    assert points[node, 2] == pytest.approx(1.3)
+    assert 0.0 < points[node, 0] <= 0.04
+    # with no level points (all of the ring on the wall) the lowest is taken
+    on_wall = ring[points[ring, 0] == 0]
+    node = ring_underarm(points, tree, on_wall, np.array([-0.15, 0, 1.4]), UP)
+    assert points[node, 2] == pytest.approx(points[on_wall, 2].min())
+
+
+def test_a_lying_root_ring_s_underarm_is_its_lowest_point():
+    # the same ring turned to lie flat (a raised arm's): no sagging to mend
+    points, ring = _armpit_corner()
+    flat = points[:, [2, 1, 0]] * np.array([1.0, 1.0, -1.0]) + np.array([0, 0, 2.0])
+    node = ring_underarm(flat, cKDTree(flat), ring, np.array([0.0, 0, 1.0]), UP)
+    offset = flat[ring] - np.array([0.0, 0, 1.0])
+    score = flat[ring, 2] + np.linalg.norm(offset[:, :2], axis=1)
+    assert node == ring[np.argmin(score)]
 
 
 def _hands_on_hips_branches(hands_on_hips):

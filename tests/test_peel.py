@@ -1,6 +1,7 @@
 """Geodesic peeling (eq. 14) on a hand-built stick figure with known answers."""
 
 import numpy as np
+import pytest
 from scipy import sparse
 from scipy.sparse import csgraph
 
@@ -395,3 +396,68 @@ def test_the_detour_between_cut_off_ends_is_infinite_everywhere():
     graph = sparse.csr_matrix(([1.0, 1.0], ([0, 2], [1, 3])), shape=(4, 4))
     assert np.array_equal(detour(graph, np.array([0]), np.array([1])), [0, 0, np.inf, np.inf])
     assert np.all(np.isinf(detour(graph, np.array([0]), np.array([3]))))
+
+
+def test_the_armhole_plane_leans_in_at_the_top_with_the_arm_held_out():
+    from pcseg.peel import ARMHOLE_LEAN, armhole_side
+
+    underarm = np.array([0.18, 0, 1.3])
+    out = {**ARMHOLE_FRAME, "outward": np.array([1.0, 0, 0])}
+    out.pop("left")
+    level_elbow = underarm + np.array([0.3, 0, 0])
+    points = np.array(
+        [
+            [0.20, 0, 1.30],  # just beyond, level with the underarm: arm
+            [0.16, 0, 1.30],  # just inside: torso
+            [0.16, 0, 1.42],  # the deltoid over the shoulder, inside the underarm
+            [0.18, 0, 1.20],  # the side below the underarm
+        ]
+    )
+    side = armhole_side(points, underarm, level_elbow, **out)
+    assert side[0] > 0 > side[1]
+    assert side[2] > 0 > side[3]
+    # for a level arm the plane's normal rises ARMHOLE_LEAN[0] above the lateral
+    assert np.arcsin((side[2] - side[1]) / 0.12) == pytest.approx(ARMHOLE_LEAN[0])
+
+
+def test_the_armhole_plane_stands_upright_for_a_hanging_arm_and_caps_its_lean():
+    from pcseg.peel import ARMHOLE_LEAN, MAX_ARMHOLE_LEAN, armhole_side
+
+    underarm = np.array([0.18, 0, 1.3])
+    out = {**ARMHOLE_FRAME, "outward": np.array([1.0, 0, 0])}
+    out.pop("left")
+    probe = np.array([underarm, underarm + [0, 0, 0.1]])
+    for elbow, lean in (
+        (underarm + [0, 0, -0.3], ARMHOLE_LEAN[0] - ARMHOLE_LEAN[1] * np.pi / 2),
+        (underarm + [0, 0, 0.3], MAX_ARMHOLE_LEAN),  # raised: capped
+    ):
+        side = armhole_side(probe, underarm, elbow, **out)
+        assert side[0] == pytest.approx(0.0)
+        assert side[1] == pytest.approx(0.1 * np.sin(lean))
+
+
+def test_the_armhole_cut_moves_nodes_both_ways_round_the_underarm_only():
+    from pcseg.peel import ARMHOLE_REACH, armhole_side, cut_armhole
+
+    grid = np.arange(-0.4, 0.41, 0.02)
+    points = np.array([(x, 0.0, 1.3 + z) for x in grid for z in grid]) + [0.18, 0, 0]
+    underarm, elbow = np.array([0.18, 0, 1.3]), np.array([0.48, 0, 1.3])
+    frame = dict(perineum=ARMHOLE_FRAME["perineum"], neck=ARMHOLE_FRAME["neck"])
+    # the upper arm as the vertical plane through the underarm had it, a
+    # forearm node among it
+    labels = np.where(points[:, 0] > 0.18, 2, 0)
+    labels[np.argmin(np.linalg.norm(points - [0.3, 0, 1.3], axis=1))] = 1
+    remaining = labels == 0
+    before = labels.copy()
+    cut_armhole(
+        points, labels, remaining, 2, underarm, elbow, outward=np.array([1.0, 0, 0]), **frame
+    )
+    side = armhole_side(points, underarm, elbow, outward=np.array([1.0, 0, 0]), **frame)
+    reach = ARMHOLE_REACH * 0.7
+    zone = (np.linalg.norm(points - underarm, axis=1) < reach) & (points[:, 2] < 1.5)
+    zone &= before != 1
+    assert np.array_equal(labels[zone] == 2, side[zone] > 0)
+    assert np.array_equal(remaining[zone], side[zone] <= 0)
+    assert np.array_equal(labels[~zone], before[~zone])
+    # both ways: torso taken over the shoulder, arm given back below it
+    assert ((before == 0) & (labels == 2)).any() and ((before == 2) & (labels == 0)).any()
