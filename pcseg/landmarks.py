@@ -242,7 +242,7 @@ def ring_underarm(
     tree : cKDTree
         Of ``points``.
     ring : (r,) int
-        Root ring nodes (not empty).
+        Root ring nodes (not empty; under three, the lowest is taken).
     shoulder_mid : (3,) float
     up : (3,) float
         Unit.
@@ -258,6 +258,8 @@ def ring_underarm(
     offset = xyz - shoulder_mid
     radial = np.linalg.norm(offset - np.outer(offset @ up, up), axis=1)
     score = xyz @ up + radial
+    if len(ring) < 3:
+        return int(ring[np.argmin(score)])
     _, near = tree.query(xyz, k=min(NORMAL_NEIGHBOURS, len(points)))
     patches = points[near] - points[near].mean(axis=1, keepdims=True)
     normals = np.linalg.svd(patches, full_matrices=False)[2][:, 2]

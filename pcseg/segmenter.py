@@ -373,7 +373,6 @@ def _locate_and_peel(
     # one from rings that spilled onto a knee or across the chest takes its
     # partner's place, mirrored
     misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
-    doubted = set(misplaced)
     # crossed arms and held hands, which the roots name wrong
     forearm = FOREARM_SHARE * float(np.linalg.norm(positions["fp13"] - positions["fp11"]))
     forearm /= TORSO_SHARE
@@ -482,7 +481,7 @@ def _locate_and_peel(
         (2, "fp3", "fp2", named_left),
         (4, "fp6", "fp5", -named_left),
     ):
-        if not crossed and under_key not in doubted:
+        if not crossed and under_key not in misplaced:
             cut_armhole(
                 work,
                 labels,

@@ -568,3 +568,11 @@ def test_usual_underarms_stand_by_proportion_either_side_of_the_torso_axis():
     usual = usual_underarms(perineum, neck, np.array([0.8, 0.0, 0.6]))
     assert np.allclose(usual[1], [0.132, 0.0, 1.32])
     assert np.allclose(usual[-1], [-0.132, 0.0, 1.32])
+
+
+def test_a_root_ring_of_one_node_is_its_own_underarm():
+    points, _ = _armpit_corner()
+    tree = cKDTree(points)
+    for ring in (np.array([5]), np.array([5, 900])):
+        node = ring_underarm(points, tree, ring, np.array([-0.15, 0, 1.4]), UP)
+        assert node in ring
