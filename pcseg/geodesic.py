@@ -22,6 +22,7 @@ from scipy.spatial import cKDTree
 
 __all__ = [
     "estimate_normals",
+    "pca_normals",
     "geodesic_graph",
     "geodesic_distances",
     "largest_components",
@@ -56,17 +57,21 @@ def estimate_normals(points: np.ndarray, k: int = 16) -> tuple[np.ndarray, np.nd
     k = min(k, len(points))
     _, idx = cKDTree(points).query(points, k=k)
     nbrs = points[idx]
-    normals, variation = _pca_normals(nbrs)  # variation of the whole neighbourhood
+    normals, variation = pca_normals(nbrs)  # variation of the whole neighbourhood
     # a neighbourhood that reaches a second surface nearby (a hand over the
     # thigh) tilts the plane: fit again to the points nearest the first plane
     offset = np.abs(np.einsum("nkj,nj->nk", nbrs - points[:, None, :], normals))
     keep = np.argsort(offset, axis=1)[:, : max(3, int(0.6 * k))]
-    normals, _ = _pca_normals(np.take_along_axis(nbrs, keep[:, :, None], axis=1))
+    normals, _ = pca_normals(np.take_along_axis(nbrs, keep[:, :, None], axis=1))
     return normals, variation
 
 
-def _pca_normals(nbrs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Normals and surface variation of neighbourhoods (n, k, 3); returns (n, 3), (n,)."""
+def pca_normals(nbrs: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Normals and surface variation of neighbourhoods (n, k, 3); returns (n, 3), (n,).
+
+    The normal is the smallest principal direction (sign arbitrary); the
+    variation is the smallest eigenvalue over the sum of the three.
+    """
     centred = nbrs - nbrs.mean(axis=1, keepdims=True)
     vals, vecs = np.linalg.eigh(np.einsum("nki,nkj->nij", centred, centred))
     return vecs[:, :, 0], vals[:, 0] / np.maximum(vals.sum(axis=1), 1e-300)

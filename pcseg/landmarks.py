@@ -46,7 +46,7 @@ from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
 from .frame import perpendicular_unit
-from .geodesic import largest_components
+from .geodesic import largest_components, pca_normals
 from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreading_onset
 
 __all__ = [
@@ -261,12 +261,11 @@ def ring_underarm(
     if len(ring) < 3:
         return int(ring[np.argmin(score)])
     _, near = tree.query(xyz, k=min(NORMAL_NEIGHBOURS, len(points)))
-    patches = points[near] - points[near].mean(axis=1, keepdims=True)
-    normals = np.linalg.svd(patches, full_matrices=False)[2][:, 2]
+    normals, _ = pca_normals(points[near])
     flat = np.abs(normals @ up) > level
     # only a ring that stands upright (an arm held out, not raised or
     # hanging) sags down the torso's side
-    across = np.linalg.svd(xyz - xyz.mean(axis=0), full_matrices=False)[2][2]
+    across = pca_normals(xyz[None])[0][0]
     if abs(across @ up) < UPRIGHT_RING and flat.any():
         return int(ring[flat][np.argmin(score[flat])])
     return int(ring[np.argmin(score)])

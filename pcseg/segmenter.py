@@ -653,19 +653,15 @@ def _arms_named_by_forearms(
     held_elbows : dict
         Hand key -> (3,) float, the elbow of the arm whose "hand" was it.
     """
-    hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
-    held_elbows = {}
     far_key, near_key = sorted(TIPS["arm"], key=lambda k: -d_head[named[k].tip])
     far_tip, near_tip = named[far_key].tip, named[near_key].tip
     elbow = held_hand_elbow(
         work, distances[far_tip], d_head, far_tip, near_tip, forearm, positions["fp13"], left
     )
     if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
-        held_elbows[near_key] = elbow
-        hand_nodes[near_key] = far_tip
         if near_key not in override:
             positions[near_key] = work[far_tip].copy()
-        return False, hand_nodes, held_elbows
+        return False, {far_key: far_tip, near_key: far_tip}, {near_key: elbow}
     crossed = False
     if may_swap:
         sides = [
@@ -684,8 +680,7 @@ def _arms_named_by_forearms(
         if crossed:
             named["fp1"], named["fp4"] = named["fp4"], named["fp1"]
             positions["fp1"], positions["fp4"] = positions["fp4"], positions["fp1"]
-            hand_nodes = {key: named[key].tip for key in TIPS["arm"]}
-    return crossed, hand_nodes, held_elbows
+    return crossed, {key: named[key].tip for key in TIPS["arm"]}, {}
 
 
 def _spilled_elbows(
