@@ -57,6 +57,7 @@ __all__ = [
     "refine_tips",
     "tip_thickness",
     "limb_profile",
+    "joint_search_window",
     "facing_direction",
     "perineum_node",
     "neck_centre",
@@ -104,6 +105,11 @@ MIN_BEND_REACH = 0.6
 #: the shares of the tip-to-root length searched for the joint's bend, past
 #: the wrist's or the ankle's (0.25 and 0.22 of it, same sources)
 BEND_WINDOW = {"arm": (0.35, 0.85), "leg": (0.45, 0.85)}
+#: metres from the tip before which no joint bend is searched: past the
+#: ankle's bend seen from the toes (foot to ankle 0.12 of stature, 0.18-0.24 m
+#: for adults, plus the 0.08 m over which bends are measured); a folded
+#: leg's early root would otherwise bring the ankle into the window
+MIN_BEND_DISTANCE = {"arm": 0.0, "leg": 0.38}
 
 #: a hand's thickness (``tip_thickness``) is below this share of the head's:
 #: free hands measure 0.3-0.4 of it, hands pressed on the hip up to 0.9;
@@ -294,19 +300,27 @@ def higher_underarm(
     return underarm
 
 
+#: steps a tip climbs at most towards the far end of its protrusion
+TIP_CLIMB_ROUNDS = 4
+
+
 def refine_tips(
     graph: sparse.csr_matrix,
     tips: np.ndarray,
     tip_distances: np.ndarray,
     radius: float = 0.25,
     max_move: np.ndarray | None = None,
+    max_rounds: int | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Move each tip to the extremity proper: the point of its neighbourhood farthest from the body.
 
     A protrusion's HKS maximum can sit on its side (the heel, the back of the
     hand); SPEC's hand and foot are the far tip (middle finger, longest toe).
     "Far" is measured from the body's geodesic centre, the node whose summed
-    distance to all tips is smallest.
+    distance to all tips is smallest. The tip climbs: it moves to the farthest
+    point within ``radius`` of where it stands, and again from there, until
+    it stays put (a crouching foot's HKS maximum can sit on the heel, more
+    than one radius from the toes).
 
     Parameters
     ----------
@@ -315,12 +329,14 @@ def refine_tips(
     tip_distances : (t, w) float
         Geodesic distances from each tip.
     radius : float
-        Metres around each tip searched.
+        Metres around each tip searched in one step.
     max_move : (t,) float, optional
-        Metres a tip may move at most; a tip whose farthest point lies
-        farther stays where it is. A hand resting on the hip is nearer the
-        body's centre than its own forearm (the contact is a shortcut), so
-        its farthest point runs up the forearm to the edge of the search.
+        Metres a tip may move at most from where it started; a step to a
+        point farther away is not taken. A hand resting on the hip is nearer
+        the body's centre than its own forearm (the contact is a shortcut),
+        so its farthest point runs up the forearm to the edge of the search.
+    max_rounds : int, optional
+        Steps at most (default ``TIP_CLIMB_ROUNDS``).
 
     Returns
     -------
@@ -333,16 +349,25 @@ def refine_tips(
     total[~np.all(np.isfinite(tip_distances), axis=0)] = np.inf
     centre = int(np.argmin(total))
     from_centre = csgraph.dijkstra(graph, directed=False, indices=centre)
-    refined = []
-    for t in range(len(tips)):
-        near = np.flatnonzero(tip_distances[t] < radius)
-        far = np.where(np.isfinite(from_centre[near]), from_centre[near], -np.inf)
-        best = int(near[np.argmax(far)]) if len(near) else int(tips[t])
-        if max_move is not None and tip_distances[t][best] > max_move[t]:
-            best = int(tips[t])
-        refined.append(best)
-    refined = np.asarray(refined, dtype=np.int64)
-    return refined, csgraph.dijkstra(graph, directed=False, indices=refined)
+    from_centre = np.where(np.isfinite(from_centre), from_centre, -np.inf)
+    limit = np.full(len(tips), np.inf) if max_move is None else np.asarray(max_move)
+    refined = np.asarray(tips, dtype=np.int64).copy()
+    current = np.asarray(tip_distances)
+    for _ in range(TIP_CLIMB_ROUNDS if max_rounds is None else max_rounds):
+        moved = False
+        for t in range(len(refined)):
+            near = np.flatnonzero(current[t] < radius)
+            if not len(near):
+                continue
+            best = int(near[np.argmax(from_centre[near])])
+            if best != refined[t] and tip_distances[t][best] <= limit[t]:
+                if from_centre[best] > from_centre[refined[t]]:
+                    refined[t] = best
+                    moved = True
+        current = csgraph.dijkstra(graph, directed=False, indices=refined)
+        if not moved:
+            break
+    return refined, current
 
 
 def tip_thickness(
@@ -410,7 +435,7 @@ def limb_profile(
     root_distance = float(rings.distance[root])
     span_rings = int(round(ROOT_RADIUS_SPAN / RING_STEP))
     # the joint: a clear bend of the axis, else the anthropometric share
-    lo, hi = (int(share * root) for share in BEND_WINDOW[kind])
+    lo, hi = joint_search_window(root, kind)
     span = max(2, int(0.08 / RING_STEP))
     angles = bend_angles(rings.centres[: root + 1], span)
     window = angles[lo : hi + 1] if hi > lo else np.array([])
@@ -433,6 +458,28 @@ def limb_profile(
         root_jump=root_jump,
         rings=rings,
     )
+
+
+def joint_search_window(root: int, kind: str) -> tuple[int, int]:
+    """First and last ring searched for a limb's joint bend.
+
+    ``BEND_WINDOW`` of the tip-to-root rings, but never nearer the tip than
+    ``MIN_BEND_DISTANCE``: seen from the toes, the ankle bends too, and a
+    folded leg whose root ring came early would bring it into the window.
+
+    Parameters
+    ----------
+    root : int
+        Index of the limb's root ring (rings ``RING_STEP`` apart from the tip).
+    kind : {"arm", "leg"}
+
+    Returns
+    -------
+    lo, hi : int
+        Ring indices, inclusive; ``hi <= lo`` leaves nothing to search.
+    """
+    lo, hi = (int(share * root) for share in BEND_WINDOW[kind])
+    return max(lo, int(round(MIN_BEND_DISTANCE[kind] / RING_STEP))), hi
 
 
 def arm_joint(profile: LimbProfile, along: float, reach: float) -> tuple[np.ndarray, bool]:

@@ -20,6 +20,7 @@ from pcseg.landmarks import (
     head_over_feet,
     held_hand_elbow,
     higher_underarm,
+    joint_search_window,
     limb_profile,
     mirror_misplaced_underarms,
     neck_centre,
@@ -196,6 +197,50 @@ def test_a_straight_leg_has_its_knee_above_the_ankle_bend():
     # no bend past the ankle: the knee at the anthropometric share, on the leg's axis
     assert not leg.joint_from_bend
     assert 0.35 < leg.joint[2] < 0.6 and abs(leg.joint[1]) < 0.03
+
+
+def test_a_leg_s_joint_is_searched_past_the_ankle_even_when_its_root_came_early():
+    # a leg's root at the crotch, 1.0 m from the toes: the window's shares decide
+    assert joint_search_window(50, "leg") == (22, 42)
+    # a folded leg's root found 0.6 m from the toes: the shares alone would
+    # start at 0.26 m, on the ankle's bend seen from the toes
+    lo, hi = joint_search_window(30, "leg")
+    assert lo * 0.02 >= 0.38 and hi == 25
+    # an arm's window is the shares' alone
+    assert joint_search_window(30, "arm") == (10, 25)
+
+
+def test_a_tip_on_the_heel_climbs_to_the_toes_beyond_one_search_radius():
+    # long feet pointing forward (-y); the heel lies 0.4 m from the toes on the surface
+    feet = [((s * 0.12, 0, 0.06), (s * 0.12, -0.28, 0.04), 0.045) for s in (-1, 1)]
+    points = _working_set(SEGMENTS + feet, 12)
+    graph = geodesic_graph(points)
+    low = points[:, 2] < 0.15
+    heels = [
+        int(np.argmax(np.where(low & (s * points[:, 0] > 0), points[:, 1], -np.inf)))
+        for s in (-1, 1)
+    ]
+    toes = [
+        int(np.argmin(np.where(low & (s * points[:, 0] > 0), points[:, 1], np.inf)))
+        for s in (-1, 1)
+    ]
+    hands = [int(np.argmax(s * points[:, 0])) for s in (-1, 1)]
+    tips = np.array([int(np.argmax(points[:, 2])), *hands, *heels])
+    d = geodesic_distances(graph, tips)
+    assert np.all(d[[3, 4], toes] > 0.3)
+    climbed, climbed_d = refine_tips(graph, tips, d)
+    for foot, toe in zip((3, 4), toes, strict=True):
+        assert np.linalg.norm(points[climbed[foot]] - points[toe]) < 0.05
+    assert np.allclose(climbed_d, geodesic_distances(graph, climbed))
+    # one step of the search stops short of the toes
+    one_step, _ = refine_tips(graph, tips, d, max_rounds=1)
+    assert all(
+        points[one_step[f], 1] > points[t, 1] + 0.05 for f, t in zip((3, 4), toes, strict=True)
+    )
+    # a limit holds for the whole climb, measured from where the tip started
+    limit = np.array([np.inf, np.inf, np.inf, 0.2, 0.2])
+    held, _ = refine_tips(graph, tips, d, max_move=limit)
+    assert np.all(d[[3, 4], held[[3, 4]]] <= 0.2)
 
 
 def test_a_hand_resting_on_the_hip_finds_its_elbow_at_the_forearm_length():
