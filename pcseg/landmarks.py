@@ -460,6 +460,77 @@ def limb_profile(
     )
 
 
+#: an HKS candidate is a bent knee's kneecap if it lies this far from the
+#: toes along the leg (metres, past the heel; at most this share of the way
+#: to the crotch, short of the hip), this high above the toes (metres), and
+#: within this many ring radii of the axis of the toes' ring through it
+KNEECAP_REACH = (0.45, 0.8)
+KNEECAP_RISE = 0.15
+KNEECAP_RING = 2.0
+
+
+def kneecap_knee(
+    points: np.ndarray,
+    profile: LimbProfile,
+    distance: np.ndarray,
+    other_distance: np.ndarray,
+    crotch_distance: float,
+    candidates: np.ndarray,
+    up: np.ndarray,
+) -> np.ndarray | None:
+    """The knee of a bent leg from the HKS candidate on its kneecap, if there is one.
+
+    A bent knee protrudes, and HKS finds it: every squatting and sitting knee
+    of the development sets has a candidate 5-7 cm from the joint. The rings
+    of a leg folded calf on thigh spill at the contact, and their bends miss
+    the knee by 6-14 cm. The knee is the candidate taken one ring radius
+    into the leg.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    profile : LimbProfile
+        The leg's, from its toes; legs without a bend (``joint_from_bend``)
+        keep their knee.
+    distance, other_distance : (w,) float
+        Geodesic distances from this leg's toes and from the other leg's.
+    crotch_distance : float
+        Geodesic metres from this leg's toes to the crotch.
+    candidates : (c,) int
+        HKS candidates that are none of the five tips.
+    up : (3,) float
+
+    Returns
+    -------
+    knee : (3,) float or None
+        ``None`` when no candidate lies on the knee (the nearest to the bend's
+        joint is taken when several do).
+    """
+    candidates = np.asarray(candidates, dtype=np.int64)
+    if not profile.joint_from_bend or not len(candidates):
+        return None
+    lo, share = KNEECAP_REACH
+    d = distance[candidates]
+    on_leg = (d >= lo) & (d <= share * crotch_distance) & (d < other_distance[candidates])
+    on_leg &= (points[candidates] - points[profile.tip]) @ up >= KNEECAP_RISE
+    rings = profile.rings
+    ring = np.clip(
+        np.floor(np.nan_to_num(d, posinf=0.0) / RING_STEP).astype(int), 0, len(rings.distance) - 1
+    )
+    off_axis = np.linalg.norm(points[candidates] - rings.centres[ring], axis=1)
+    on_leg &= np.nan_to_num(off_axis, nan=np.inf) <= KNEECAP_RING * np.nan_to_num(
+        rings.radii[ring], nan=0.0
+    )
+    if not on_leg.any():
+        return None
+    chosen = np.flatnonzero(on_leg)
+    best = chosen[np.argmin(np.linalg.norm(points[candidates[chosen]] - profile.joint, axis=1))]
+    cap = points[candidates[best]]
+    radius = float(np.nanmedian(rings.radii[max(1, ring[best] - 3) : ring[best] + 4]))
+    inward = points[np.linalg.norm(points - cap, axis=1) < 1.5 * radius].mean(axis=0) - cap
+    return cap + radius * inward / max(float(np.linalg.norm(inward)), 1e-12)
+
+
 def joint_search_window(root: int, kind: str) -> tuple[int, int]:
     """First and last ring searched for a limb's joint bend.
 

@@ -35,6 +35,7 @@ from .landmarks import (
     head_over_feet,
     held_hand_elbow,
     higher_underarm,
+    kneecap_knee,
     limb_profile,
     mirror_misplaced_underarms,
     neck_centre,
@@ -343,6 +344,23 @@ def _locate_and_peel(
         if prof.root_distance < reach:
             named[tip_key] = prof = limb_profile(work, distances[prof.tip], prof.tip, "leg", reach)
             positions[joint_key] = prof.joint
+    # a bent knee's kneecap is an HKS candidate; the rings of a leg folded
+    # calf on thigh spill at the contact and miss the knee
+    pool, _ = _live_candidates(candidates, persistence, alive)
+    spare = pool[~np.isin(pool, tips)]
+    for tip_key, other_key, joint_key in (("fp7", "fp9", "fp8"), ("fp9", "fp7", "fp10")):
+        prof = named[tip_key]
+        knee = kneecap_knee(
+            work,
+            prof,
+            distances[prof.tip],
+            distances[named[other_key].tip],
+            float(distances[prof.tip][crotch]),
+            spare,
+            UP,
+        )
+        if knee is not None:
+            positions[joint_key] = knee
     d_head = distances[head_top]
     neck, neck_ring, neck_conf = neck_centre(work, d_head)
     positions["fp13"] = neck

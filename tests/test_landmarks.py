@@ -21,6 +21,7 @@ from pcseg.landmarks import (
     held_hand_elbow,
     higher_underarm,
     joint_search_window,
+    kneecap_knee,
     limb_profile,
     mirror_misplaced_underarms,
     neck_centre,
@@ -241,6 +242,41 @@ def test_a_tip_on_the_heel_climbs_to_the_toes_beyond_one_search_radius():
     limit = np.array([np.inf, np.inf, np.inf, 0.2, 0.2])
     held, _ = refine_tips(graph, tips, d, max_move=limit)
     assert np.all(d[[3, 4], held[[3, 4]]] <= 0.2)
+
+
+#: the stick person seated on nothing: thighs forward, shins down, feet forward.
+SEATED = SEGMENTS[:3] + SEGMENTS[5:]
+for _s in (-1, 1):
+    SEATED += [
+        ((_s * 0.1, 0, 0.9), (_s * 0.1, -0.45, 0.9), 0.07),
+        ((_s * 0.1, -0.45, 0.9), (_s * 0.1, -0.45, 0.47), 0.055),
+        ((_s * 0.1, -0.45, 0.47), (_s * 0.1, -0.65, 0.45), 0.045),
+    ]
+
+
+def test_a_bent_knee_is_its_kneecap_candidate_taken_into_the_leg():
+    points = _working_set(SEATED, 14)
+    graph = geodesic_graph(points)
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    toes = [near([s * 0.1, -0.7, 0.45]) for s in (1, -1)]
+    d_toe, d_other = geodesic_distances(graph, toes)
+    leg = limb_profile(points, d_toe, toes[0], "leg")
+    assert leg.joint_from_bend
+    crotch = float(d_toe[near([0.0, 0.0, 0.82])])
+    kneecap = near([0.1, -0.53, 0.92])
+    knee = kneecap_knee(points, leg, d_toe, d_other, crotch, np.array([kneecap]), UP)
+    assert knee is not None and np.linalg.norm(knee - [0.1, -0.45, 0.9]) < 0.04, knee
+    # the heel, the other knee and the hip are no kneecap of this leg
+    for other in ([0.1, -0.4, 0.42], [-0.1, -0.53, 0.92], [0.1, 0.05, 0.85]):
+        assert (
+            kneecap_knee(points, leg, d_toe, d_other, crotch, np.array([near(other)]), UP) is None
+        )
+    # several: the one nearest the bend's joint
+    both = np.array([near([0.1, -0.4, 0.42]), kneecap, near([0.1, -0.3, 0.97])])
+    assert np.linalg.norm(kneecap_knee(points, leg, d_toe, d_other, crotch, both, UP) - knee) < 0.06
+    # a leg without a bend keeps its knee
+    straight = dataclasses.replace(leg, joint_from_bend=False)
+    assert kneecap_knee(points, straight, d_toe, d_other, crotch, np.array([kneecap]), UP) is None
 
 
 def test_a_hand_resting_on_the_hip_finds_its_elbow_at_the_forearm_length():
