@@ -58,6 +58,7 @@ __all__ = [
     "tip_thickness",
     "limb_profile",
     "joint_search_window",
+    "kneecap_knee",
     "facing_direction",
     "perineum_node",
     "neck_centre",
