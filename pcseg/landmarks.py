@@ -328,7 +328,8 @@ def refine_tips(
     graph : (w, w) sparse matrix
     tips : (t,) int
     tip_distances : (t, w) float
-        Geodesic distances from each tip.
+        Geodesic distances from each tip on ``graph`` (given back as they are
+        when no tip moves).
     radius : float
         Metres around each tip searched in one step.
     max_move : (t,) float, optional
@@ -361,13 +362,12 @@ def refine_tips(
             if not len(near):
                 continue
             best = int(near[np.argmax(from_centre[near])])
-            if best != refined[t] and tip_distances[t][best] <= limit[t]:
-                if from_centre[best] > from_centre[refined[t]]:
-                    refined[t] = best
-                    moved = True
-        current = csgraph.dijkstra(graph, directed=False, indices=refined)
+            if from_centre[best] > from_centre[refined[t]] and tip_distances[t][best] <= limit[t]:
+                refined[t] = best
+                moved = True
         if not moved:
             break
+        current = csgraph.dijkstra(graph, directed=False, indices=refined)
     return refined, current
 
 
