@@ -746,8 +746,15 @@ def waist_centre(
     lo: float = 0.28,
     hi: float = 0.6,
     n_slices: int = 17,
-) -> tuple[np.ndarray, float]:
+    half_thickness: float = 0.04,
+) -> tuple[np.ndarray, np.ndarray, float]:
     """Centre of the narrowest torso slice between perineum and neck.
+
+    Each slice's girth is the mean distance of its points from their centre,
+    over a slab of ``2 * half_thickness`` of the axis, several point spacings
+    thick: a working set of about 6,000 points holds some 30 in a slab one
+    slice step thick, too few for a girth (a single slice could dip 10-30%
+    below its neighbours and take the waist 0.1-0.17 of the axis away).
 
     Parameters
     ----------
@@ -758,6 +765,8 @@ def waist_centre(
     lo, hi : float
         Searched share of the perineum-to-neck axis.
     n_slices : int
+    half_thickness : float
+        Half the girth's slab, as a share of the perineum-to-neck axis.
 
     Returns
     -------
@@ -773,10 +782,10 @@ def waist_centre(
     index = np.flatnonzero(torso)
     t = (points[index] - perineum) @ axis / length
     pts = points[index]
-    half = 0.5 * (hi - lo) / (n_slices - 1)
+    step = (hi - lo) / (n_slices - 1)
     best, best_r, best_ring, radii = None, np.inf, None, []
     for s in np.linspace(lo, hi, n_slices):
-        sel = np.abs(t - s) < half
+        sel = np.abs(t - s) < half_thickness
         if sel.sum() < 10:
             radii.append(np.nan)
             continue
@@ -787,7 +796,9 @@ def waist_centre(
         r = float(np.mean(np.linalg.norm(flat, axis=1)))
         radii.append(r)
         if r < best_r:
-            best_r, best, best_ring = r, centre, index[sel]
+            # the section itself, where part 9 meets part 10, is one step thick
+            ring = np.abs(t - s) < 0.5 * step
+            best_r, best, best_ring = r, centre, index[ring]
     if best is None:
         return perineum + 0.37 * (neck - perineum), np.empty(0, dtype=np.int64), 0.0
     r = np.asarray(radii)

@@ -320,6 +320,27 @@ def test_waist_is_the_narrowest_section():
     assert confidence > 0.5
 
 
+def test_waist_girths_hold_enough_points_on_a_sparse_torso():
+    # about 2,000 points and a shallow waist, as on a working set: a slab one
+    # slice step thick holds some 30 points and dips by chance (up to 0.09 off
+    # on these seeds at half_thickness=0.01)
+    errors = []
+    for seed in range(10):
+        rng = np.random.default_rng(seed)
+        z = rng.uniform(0.0, 1.0, 2000)
+        radius = 0.12 + 0.1 * (z - 0.45) ** 2
+        angle = rng.uniform(0, 2 * np.pi, len(z))
+        points = np.column_stack([radius * np.cos(angle), radius * np.sin(angle), z])
+        points += rng.normal(0.0, 0.004, points.shape)
+        centre, ring, _ = waist_centre(
+            points, np.ones(len(z), bool), np.array([0, 0, 0.0]), np.array([0, 0, 1.0])
+        )
+        errors.append(abs(centre[2] - 0.45))
+        # the section handed on is one slice step thick, round the centre
+        assert np.all(np.abs(points[ring, 2] - centre[2]) < 0.03)
+    assert max(errors) < 0.06, errors
+
+
 def test_the_feet_give_the_facing_direction():
     # a leg with its foot pointing to -y: the toe tip lies in front of the ankle
     leg = [((0.12, 0, 0.9), (0.12, 0, 0.08), 0.07), ((0.12, 0, 0.05), (0.12, -0.2, 0.05), 0.04)]
