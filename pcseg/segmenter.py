@@ -85,6 +85,10 @@ SPILLED_DETOUR = {"lower": 0.06, "upper": 0.15}
 #: degrees standing and walking, 65-90 sitting and squatting on the
 #: development cases, where the foot's rings already reach the fold
 THIGH_TOP_MAX_FLEXION = np.radians(45.0)
+#: a thigh bent from the torso's axis by this much or more lies folded up
+#: beside the belly and is left out of the waist's girths: 110-122 degrees
+#: squatting, 48-92 sitting on the development cases (dev44)
+WAIST_FOLDED_THIGH = np.radians(100.0)
 #: metres between the user's two hands below which they are held together
 #: (the true tips of held hands lie 2-4 cm apart; free hands far more)
 USER_HELD_GAP = 0.1
@@ -528,7 +532,9 @@ def _locate_and_peel(
     else:
         # the girths count the tops of the thighs, which reach above the
         # crotch: without them the hips can look narrower than the waist
-        torso_and_hips = remaining | (alive & np.isin(labels, (6, 8)))
+        # except a thigh folded up beside the belly (squatting), which is no hip
+        hips = _thighs_below_the_waist(named, positions)
+        torso_and_hips = remaining | (alive & np.isin(labels, hips))
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
             work, torso_and_hips, positions["fp11"], positions["fp13"]
         )
@@ -639,6 +645,20 @@ def _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, lef
         near = np.linalg.norm(work - prof.root_centre, axis=1) < THIGH_TOP_REACH * prof.root_radius
         region = alive & near & ((work - positions["fp11"]) @ side > 0.0)
         cut_thigh_top(work, labels, remaining, part, plane, region)
+
+
+def _thighs_below_the_waist(named, positions):
+    """Thigh part ids (6, 8) whose tops count in the waist's girths.
+
+    A thigh bent from the torso's axis by ``WAIST_FOLDED_THIGH`` or more
+    (squatting) lies folded up beside the belly and is left out.
+    """
+    torso_axis = positions["fp13"] - positions["fp11"]
+    return [
+        part
+        for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10"))
+        if _angle(named[tip].root_centre - positions[knee], torso_axis) < WAIST_FOLDED_THIGH
+    ]
 
 
 def _held_by_user(left_hand, right_hand):

@@ -166,6 +166,16 @@ def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
     assert np.isin(fit.labels_[lower_torso], (6, 8)).mean() < 0.3
 
 
+def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
+    # thighs folded up beside the belly, counted in the girths, took this
+    # waist 0.19 of the perineum-to-neck axis low
+    case = data_synth.generate_case("squat", seed=2)
+    fit = Segmenter().fit(case.points)
+    axis = case.landmarks["fp13"] - case.landmarks["fp11"]
+    offset = (fit.landmarks_["fp12"] - case.landmarks["fp12"]) @ axis / (axis @ axis)
+    assert abs(offset) < 0.05, offset
+
+
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
     # both hands' rings spill onto the chest, so neither root gives an
     # underarm: the hands swap all the same, towards the usual underarms
