@@ -23,6 +23,7 @@ from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
     HAND_REFINE_LIMIT,
+    MIN_ROOT_DISTANCE,
     TORSO_SHARE,
     arm_branches,
     arm_joint,
@@ -68,6 +69,12 @@ log = logging.getLogger(__name__)
 
 #: share of the foot-to-crotch geodesic distance before which no leg root is sought
 LEG_ROOT_REACH = 0.8
+#: share of the foot-to-head geodesic distance before which no leg root is
+#: sought: free legs meet the torso at 0.48-0.57 of it on dev44 (the torso's
+#: first points at 0.50-0.57), thighs pressed together spread the rings at
+#: 0.41-0.47 (geodesic lengths hold in every posture; contacts between the
+#: thighs do not shorten the way from the foot to the head)
+LEG_HEAD_SHARE = 0.46
 #: limb radii between a hand's root-ring centre and its underarm beyond which
 #: the hand's rings spilled at a contact (a free arm's root is beside it)
 SPILLED_ROOT_OFFSET = 3.0
@@ -301,8 +308,15 @@ def _locate_and_peel(
     distances = {int(t): d for t, d in zip(tips, tip_d, strict=True)}
     for node in (n for kind in limbs for n in limbs[kind] if n not in distances):
         distances[node] = geodesic_distances(graph, node)
+    # no leg root short of its share of the way to the head: thighs pressed
+    # together spill a foot's rings onto the other thigh, which spread early
+    leg_floor = {t: _leg_root_floor(distances[t][head_top]) for t in limbs["leg"]}
     profiles = {
-        kind: [limb_profile(work, distances[t], t, kind) for t in limbs[kind]] for kind in limbs
+        kind: [
+            limb_profile(work, distances[t], t, kind, leg_floor[t] if kind == "leg" else None)
+            for t in limbs[kind]
+        ]
+        for kind in limbs
     }
     front, front_conf = facing_direction(work, profiles["leg"], UP)
     left = np.cross(UP, front)
@@ -344,7 +358,7 @@ def _locate_and_peel(
     crotch = nearest(override["fp11"]) if "fp11" in override else per
     for tip_key, joint_key in (("fp7", "fp8"), ("fp9", "fp10")):
         prof = named[tip_key]
-        reach = LEG_ROOT_REACH * float(distances[prof.tip][crotch])
+        reach = max(LEG_ROOT_REACH * float(distances[prof.tip][crotch]), leg_floor[prof.tip])
         if prof.root_distance < reach:
             named[tip_key] = prof = limb_profile(work, distances[prof.tip], prof.tip, "leg", reach)
             positions[joint_key] = prof.joint
@@ -645,6 +659,18 @@ def _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, lef
         near = np.linalg.norm(work - prof.root_centre, axis=1) < THIGH_TOP_REACH * prof.root_radius
         region = alive & near & ((work - positions["fp11"]) @ side > 0.0)
         cut_thigh_top(work, labels, remaining, part, plane, region)
+
+
+def _leg_root_floor(head_distance):
+    """Metres from a foot before which its leg's root is not sought.
+
+    ``LEG_HEAD_SHARE`` of the foot's geodesic distance to the head, at least
+    ``MIN_ROOT_DISTANCE["leg"]`` (that alone where the head is out of reach).
+    """
+    floor = MIN_ROOT_DISTANCE["leg"]
+    if np.isfinite(head_distance):
+        floor = max(floor, LEG_HEAD_SHARE * float(head_distance))
+    return floor
 
 
 def _thighs_below_the_waist(named, positions):

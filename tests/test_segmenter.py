@@ -4,12 +4,13 @@ import numpy as np
 import pytest
 
 import data_synth
-from pcseg.geodesic import geodesic_graph, largest_components
+from pcseg.geodesic import geodesic_distances, geodesic_graph, largest_components
+from pcseg.landmarks import MIN_ROOT_DISTANCE, limb_profile
 from pcseg.metrics import score_labels
 from pcseg.parts import LANDMARK_KEYS
 from pcseg.prepare import prepare_scan
-from pcseg.segmenter import Segmenter, _locate_and_peel
-from tests.shapes import capsule_surface
+from pcseg.segmenter import LEG_HEAD_SHARE, Segmenter, _leg_root_floor, _locate_and_peel
+from tests.shapes import SEGMENTS, capsule_surface
 
 
 @pytest.fixture(scope="module")
@@ -164,6 +165,33 @@ def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
     fit = Segmenter().fit(case.points)
     lower_torso = case.labels == 9
     assert np.isin(fit.labels_[lower_torso], (6, 8)).mean() < 0.3
+
+
+#: the stick person with its thighs pressed together from the knees (z = 0.5)
+#: to the hips, shins apart, feet pointing forward (-y)
+PRESSED_THIGHS = (
+    SEGMENTS[:3]
+    + SEGMENTS[5:]
+    + [((s * 0.066, 0, 0.9), (s * 0.066, 0, 0.5), 0.07) for s in (-1, 1)]
+    + [((s * 0.066, 0, 0.5), (s * 0.16, 0, 0.1), 0.06) for s in (-1, 1)]
+    + [((s * 0.16, 0, 0.1), (s * 0.16, -0.15, 0.04), 0.04) for s in (-1, 1)]
+)
+
+
+def test_a_leg_root_is_not_sought_where_pressed_thighs_spill_the_rings():
+    prepared = prepare_scan(capsule_surface(40000, PRESSED_THIGHS, seed=4), units="m", up="z")
+    points = prepared.to_input(prepared.working_points)
+    graph = geodesic_graph(points)
+    foot = int(np.argmin(points[:, 1] + 0.01 * points[:, 0]))  # the right foot's toes
+    d_foot = geodesic_distances(graph, foot)
+    floor = _leg_root_floor(d_foot[int(np.argmax(points[:, 2]))])
+    # the rings spread onto the other thigh at the knee and looked like a root
+    assert limb_profile(points, d_foot, foot, "leg").root_centre[2] < 0.55
+    rooted = limb_profile(points, d_foot, foot, "leg", floor)
+    assert rooted.root_distance > floor - 0.02 and rooted.root_centre[2] > 0.55  # one ring
+    # the floor is a share of the way to the head, never below the usual one
+    assert _leg_root_floor(2.0) == pytest.approx(LEG_HEAD_SHARE * 2.0)
+    assert _leg_root_floor(0.1) == _leg_root_floor(np.inf) == MIN_ROOT_DISTANCE["leg"]
 
 
 def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
