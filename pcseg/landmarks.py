@@ -1251,8 +1251,10 @@ def usual_underarms(
 ) -> dict[int, np.ndarray]:
     """Where the underarms usually are, by body proportion (``USUAL_UNDERARM``).
 
-    A last resort, for when the body gave none: crossed arms whose hands'
-    rings both spilled onto the chest.
+    A last resort, for when the body gave none: both underarms misplaced
+    (``mirror_misplaced_underarms``), as when crossed arms' hands spill their
+    rings onto the chest, or held hands and heavy arms resting on the sides
+    spill theirs low or their arm branches start on the back's midline.
 
     Parameters
     ----------

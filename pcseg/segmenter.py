@@ -428,14 +428,16 @@ def _locate_and_peel(
             not (misplaced and user_underarm),
             override,
         )
-    # both roots on the chest: the swapped arms are peeled towards the
-    # underarms' usual places
-    diagnostics["usual_underarms"] = crossed and bool(misplaced)
+    # neither underarm can be one (both roots on the chest, or spilled low
+    # or to the back's midline, as held hands and heavy resting arms do):
+    # the arms are peeled towards the underarms' usual places
+    diagnostics["usual_underarms"] = bool(misplaced)
     if diagnostics["usual_underarms"]:
         usual = usual_underarms(positions["fp11"], positions["fp13"], left)
         for key, side in (("fp3", named_left), ("fp6", -named_left)):
-            positions[key] = work[nearest(usual[side])]
-            confidence[key] = 0.0
+            if key not in override:  # the user's underarms stay where they are
+                positions[key] = work[nearest(usual[side])]
+                confidence[key] = 0.0
         misplaced = set()
     diagnostics["arms_crossed"] = crossed
     diagnostics["hands_joined"] = bool(held_elbows)

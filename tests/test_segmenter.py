@@ -204,6 +204,22 @@ def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
     assert abs(offset) < 0.05, offset
 
 
+def test_held_hands_with_no_underarm_to_be_found_aim_at_the_usual_ones():
+    # a heavy body holding hands: the rings of both arms spill low and both
+    # arm branches start on the back's midline; peeled towards those, the
+    # right upper arm took the torso (accuracy 0.72, 0.32 in its dataset)
+    shape = {"stature_m": 1.796, "sex": "male", "girth": 1.367, "shoulders": 1.0302, "hips": 1.0292}
+    case = data_synth.generate_case("hands_joined", seed=1322521426, shape=shape, outliers=True)
+    fit = Segmenter().fit(case.points)
+    assert fit.diagnostics_["usual_underarms"]
+    assert np.mean(fit.labels_ == case.labels) > 0.8
+    # the user's underarms are kept all the same
+    given = {key: case.landmarks[key] for key in ("fp3", "fp6")}
+    user = Segmenter(landmarks=given).fit(case.points)
+    for key, xyz in given.items():
+        assert np.allclose(user.landmarks_[key], xyz)
+
+
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
     # both hands' rings spill onto the chest, so neither root gives an
     # underarm: the hands swap all the same, towards the usual underarms
