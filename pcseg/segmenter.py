@@ -431,11 +431,12 @@ def _locate_and_peel(
     # neither underarm can be one (both roots on the chest, or spilled low
     # or to the back's midline, as held hands and heavy resting arms do):
     # the arms are peeled towards the underarms' usual places
-    diagnostics["usual_underarms"] = bool(misplaced)
+    # (the user's own underarms stay where the user put them)
+    diagnostics["usual_underarms"] = bool(misplaced - set(override))
     if diagnostics["usual_underarms"]:
         usual = usual_underarms(positions["fp11"], positions["fp13"], left)
         for key, side in (("fp3", named_left), ("fp6", -named_left)):
-            if key not in override:  # the user's underarms stay where they are
+            if key not in override:
                 positions[key] = work[nearest(usual[side])]
                 confidence[key] = 0.0
         misplaced = set()
