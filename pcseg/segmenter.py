@@ -18,7 +18,7 @@ from scipy.spatial import cKDTree
 
 from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
-from .frame import up_rotation
+from .frame import perpendicular_unit, up_rotation
 from .geodesic import geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
@@ -96,6 +96,10 @@ THIGH_TOP_MAX_FLEXION = np.radians(45.0)
 #: beside the belly and is left out of the waist's girths: 110-122 degrees
 #: squatting, 48-92 sitting on the development cases (dev44)
 WAIST_FOLDED_THIGH = np.radians(100.0)
+#: share of the perineum-to-neck length that a spilled arm's elbow lies out
+#: from the torso's midplane, at least, on its own side (the underarms'
+#: ``MIN_UNDERARM_OFFSET``): elbows lie out at the body's sides
+MIN_ELBOW_OFFSET = 0.15
 #: metres between the user's two hands below which they are held together
 #: (the true tips of held hands lie 2-4 cm apart; free hands far more)
 USER_HELD_GAP = 0.1
@@ -458,8 +462,20 @@ def _locate_and_peel(
         for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5"))
         if joint_key in override or under_key in misplaced
     }
+    # (crossed arms swap their named sides, and held hands share one tip:
+    # no side test for their elbows)
     spilled_elbows = _spilled_elbows(
-        work, graph, tree, named, positions, distances, arm_axes, named_left, skip, forearm
+        work,
+        graph,
+        tree,
+        named,
+        positions,
+        distances,
+        arm_axes,
+        named_left,
+        skip,
+        forearm,
+        None if crossed or held_elbows else left,
     )
     spilled_elbows.update(held_elbows)
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
@@ -751,7 +767,7 @@ def _arms_named_by_forearms(
 
 
 def _spilled_elbows(
-    work, graph, tree, named, positions, distances, arm_axes, named_left, skip, reach
+    work, graph, tree, named, positions, distances, arm_axes, named_left, skip, reach, left=None
 ):
     """The elbows of the arms whose hand spilled its rings at a contact.
 
@@ -761,6 +777,10 @@ def _spilled_elbows(
     is wrong too. The head's arm branch, which no contact shortens, bends
     at the elbow or ends there; failing that, the hand's ring at the
     forearm's length ``reach`` (metres, scaled by the torso) holds it.
+    Given ``left``, the person's left, an answer nearer the torso's
+    midplane on its own side than ``MIN_ELBOW_OFFSET`` of the torso is
+    no elbow (a heavy belly's ring, under arms resting on it): the next
+    answer, else the arm keeps its first elbow.
 
     Returns
     -------
@@ -776,12 +796,27 @@ def _spilled_elbows(
             continue
         axis = arm_axes.get(side, np.empty((0, 3)))
         along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)
+        own_side = None if left is None else side * left
         elbow = elbow_on_branch(axis, along, reach)
-        if elbow is None:
+        if elbow is None or not _beside_torso(elbow, positions, own_side):
             elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
-        if elbow is not None:
+        if elbow is not None and _beside_torso(elbow, positions, own_side):
             elbows[tip_key] = elbow
     return elbows
+
+
+def _beside_torso(xyz, positions, own_side):
+    """Whether ``xyz`` lies ``MIN_ELBOW_OFFSET`` of the torso or more out on ``own_side``.
+
+    ``own_side`` (3,) points to the side (None: no test, True); the midplane
+    holds the perineum-to-neck axis.
+    """
+    if own_side is None:
+        return True
+    axis = positions["fp13"] - positions["fp11"]
+    length = float(np.linalg.norm(axis))
+    out = perpendicular_unit(own_side, axis)
+    return float((np.asarray(xyz) - positions["fp11"]) @ out) > MIN_ELBOW_OFFSET * length
 
 
 def _spilled_confinement(graph, hands, rings, spilled_elbows):

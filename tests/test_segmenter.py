@@ -9,7 +9,13 @@ from pcseg.landmarks import MIN_ROOT_DISTANCE, limb_profile
 from pcseg.metrics import score_labels
 from pcseg.parts import LANDMARK_KEYS
 from pcseg.prepare import prepare_scan
-from pcseg.segmenter import LEG_HEAD_SHARE, Segmenter, _leg_root_floor, _locate_and_peel
+from pcseg.segmenter import (
+    LEG_HEAD_SHARE,
+    Segmenter,
+    _beside_torso,
+    _leg_root_floor,
+    _locate_and_peel,
+)
 from tests.shapes import SEGMENTS, capsule_surface
 
 
@@ -218,6 +224,18 @@ def test_held_hands_with_no_underarm_to_be_found_aim_at_the_usual_ones():
     user = Segmenter(landmarks=given).fit(case.points)
     for key, xyz in given.items():
         assert np.allclose(user.landmarks_[key], xyz)
+
+
+def test_a_spilled_elbow_lies_out_at_its_own_side():
+    # perineum to neck 0.6 m up z, the person's left +x: an elbow lies at
+    # least 0.15 x 0.6 = 0.09 m out on its own side, not on the belly
+    positions = {"fp11": np.array([0.0, 0.0, 0.8]), "fp13": np.array([0.0, 0.0, 1.4])}
+    left = np.array([1.0, 0.0, 0.0])
+    elbow = np.array([0.2, 0.05, 1.05])
+    assert _beside_torso(elbow, positions, left)
+    assert not _beside_torso(elbow, positions, -left)  # the right arm's
+    assert not _beside_torso(np.array([0.03, 0.2, 1.0]), positions, left)  # the belly's front
+    assert _beside_torso(np.array([0.03, 0.2, 1.0]), positions, None)  # no test asked
 
 
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
