@@ -362,8 +362,9 @@ def _locate_and_peel(
     crotch = nearest(override["fp11"]) if "fp11" in override else per
     for tip_key, joint_key in (("fp7", "fp8"), ("fp9", "fp10")):
         prof = named[tip_key]
-        reach = max(LEG_ROOT_REACH * float(distances[prof.tip][crotch]), leg_floor[prof.tip])
-        if prof.root_distance < reach:
+        reach = LEG_ROOT_REACH * float(distances[prof.tip][crotch])
+        # (a profile already searched from its floor would come out the same)
+        if prof.root_distance < reach and reach > leg_floor[prof.tip]:
             named[tip_key] = prof = limb_profile(work, distances[prof.tip], prof.tip, "leg", reach)
             positions[joint_key] = prof.joint
     # a bent knee's kneecap is an HKS candidate; the rings of a leg folded
@@ -671,7 +672,7 @@ def _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, lef
     torso_axis = positions["fp13"] - positions["fp11"]
     for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10")):
         prof = named[tip]
-        if _angle(prof.root_centre - positions[knee], torso_axis) >= THIGH_TOP_MAX_FLEXION:
+        if _thigh_flexion(prof, positions[knee], torso_axis) >= THIGH_TOP_MAX_FLEXION:
             continue
         side = left if (prof.root_centre - positions["fp11"]) @ left >= 0 else -left
         plane = thigh_top_plane(prof.root_centre, prof.root_radius, torso_axis, front, side)
@@ -702,8 +703,13 @@ def _thighs_below_the_waist(named, positions):
     return [
         part
         for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10"))
-        if _angle(named[tip].root_centre - positions[knee], torso_axis) < WAIST_FOLDED_THIGH
+        if _thigh_flexion(named[tip], positions[knee], torso_axis) < WAIST_FOLDED_THIGH
     ]
+
+
+def _thigh_flexion(profile, knee, torso_axis):
+    """Radians between a thigh (knee to its root ring's centre) and the torso's axis."""
+    return _angle(profile.root_centre - knee, torso_axis)
 
 
 def _held_by_user(left_hand, right_hand):
