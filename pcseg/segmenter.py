@@ -329,7 +329,9 @@ def _locate_and_peel(
     named: dict[str, object] = {}
     for kind, (left_key, right_key) in TIPS.items():
         pair = profiles[kind]
-        side = [float(p.root_centre @ left) for p in pair]
+        # legs by their knees: the root rings of thighs pressed together
+        # wrap both thighs, and their centres lie near the midline
+        side = [float((p.joint if kind == "leg" else p.root_centre) @ left) for p in pair]
         left_slot = int(np.argmax(side))
         if fixed_sides[kind]:
             slot, key = next(iter(fixed_sides[kind].items()))

@@ -200,6 +200,16 @@ def test_a_leg_root_is_not_sought_where_pressed_thighs_spill_the_rings():
     assert _leg_root_floor(0.1) == _leg_root_floor(np.inf) == MIN_ROOT_DISTANCE["leg"]
 
 
+def test_legs_with_thighs_pressed_together_are_named_by_their_knees():
+    # past the leg-root floor, the root rings of pressed thighs wrap both
+    # thighs and their centres lie across the midline: the legs came out
+    # swapped (the person's left is +x, the hand there was named right)
+    fit = Segmenter(units="m", up="z").fit(capsule_surface(40000, PRESSED_THIGHS, seed=0))
+    assert fit.landmarks_["fp1"][0] > 0.5
+    assert fit.landmarks_["fp7"][0] > 0.1 and fit.landmarks_["fp9"][0] < -0.1
+    assert fit.landmarks_["fp8"][0] > 0.0 > fit.landmarks_["fp10"][0]
+
+
 def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
     # thighs folded up beside the belly, counted in the girths, took this
     # waist 0.19 of the perineum-to-neck axis low
