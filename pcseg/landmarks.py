@@ -97,6 +97,12 @@ TORSO_SHARE = 0.37
 
 #: a limb axis that turns by more than this (radians) is bent at that ring.
 BEND_THRESHOLD = np.radians(30.0)
+#: a leg's, higher: near the crotch the rings of a straight leg tilt, and
+#: their centres swerve by up to 43 degrees (standing postures, 288 legs of
+#: three development sets; a "bend" there put the knee 6-11% of stature
+#: up the thigh), while sitting and squatting knees turn by 50 to 113 (one
+#: of 64 by 35). A leg bent less keeps its knee at its share of the leg.
+LEG_BEND_THRESHOLD = np.radians(45.0)
 
 #: an arm's bend nearer the hand than this many forearm lengths is no
 #: elbow (``arm_joint``); on the development cases 0.5, 0.6 and 0.7 gave the
@@ -440,7 +446,8 @@ def limb_profile(
     span = max(2, int(0.08 / RING_STEP))
     angles = bend_angles(rings.centres[: root + 1], span)
     window = angles[lo : hi + 1] if hi > lo else np.array([])
-    from_bend = bool(len(window) and np.nanmax(np.nan_to_num(window, nan=0.0)) > BEND_THRESHOLD)
+    threshold = LEG_BEND_THRESHOLD if kind == "leg" else BEND_THRESHOLD
+    from_bend = bool(len(window) and np.nanmax(np.nan_to_num(window, nan=0.0)) > threshold)
     if from_bend:
         joint_ring = lo + int(np.nanargmax(np.nan_to_num(window, nan=-1.0)))
     else:

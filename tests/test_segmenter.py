@@ -210,6 +210,23 @@ def test_legs_with_thighs_pressed_together_are_named_by_their_knees():
     assert fit.landmarks_["fp8"][0] > 0.0 > fit.landmarks_["fp10"][0]
 
 
+def test_a_straight_leg_s_swerving_rings_near_the_crotch_are_no_knee():
+    # the right leg's ring centres turn by 31 degrees high on the thigh: read
+    # as a bend, that knee sat 0.11 of stature up the thigh
+    shape = {
+        "stature_m": 1.8789,
+        "sex": "female",
+        "girth": 0.943,
+        "shoulders": 1.0278,
+        "hips": 0.9445,
+    }
+    case = data_synth.generate_case("t_pose", seed=689079654, shape=shape, up="y", floor=True)
+    fit = Segmenter().fit(case.points)
+    for key in ("fp8", "fp10"):
+        error = np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) / shape["stature_m"]
+        assert error < 0.03, (key, error)
+
+
 def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
     # thighs folded up beside the belly, counted in the girths, took this
     # waist 0.19 of the perineum-to-neck axis low
