@@ -40,6 +40,7 @@ __all__ = [
     "cut_thigh_top",
     "thigh_top_plane",
     "split_limb_at_joint",
+    "keep_to_tube",
     "peel",
     "peel_parts",
     "split_head",
@@ -74,6 +75,13 @@ THIGH_TOP_TILT = np.radians(30.0)
 THIGH_TOP_OFFSET = 0.75
 #: ... and decides within this many limb radii of the root ring's centre
 THIGH_TOP_REACH = 2.5
+
+#: a thigh holds no node farther from its bone (knee to root-ring centre)
+#: than this many times its nodes' median distance: a thigh's ball, grown
+#: across a contact, takes in the belly, the chest (squatting) and the
+#: other thigh's flesh. (dev44 squats: of the thigh's nodes 1.5 times the
+#: median or more out, 345 are torso and 51 thigh.)
+THIGH_TUBE = 1.5
 
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
@@ -654,3 +662,36 @@ def split_limb_at_joint(
         points[limb], joint, root
     )
     labels[limb] = np.where(nearer_distal, distal, proximal)
+
+
+def keep_to_tube(
+    points: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    part: int,
+    bone: tuple[np.ndarray, np.ndarray],
+    factor: float,
+) -> None:
+    """Give back a part's nodes lying far from its bone, in place.
+
+    A limb is a tube round its bone. The nodes of ``part`` farther from the
+    bone than ``factor`` times their median distance become unlabelled and
+    ``remaining`` (the torso's).
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+    remaining : (w,) bool
+    part : int
+    bone : two (3,) float
+        The bone's ends (the knee and the thigh's root-ring centre).
+    factor : float
+    """
+    nodes = np.flatnonzero(labels == part)
+    if len(nodes) == 0:
+        return
+    distance = _segment_distance(points[nodes], *bone)
+    out = nodes[distance > factor * np.median(distance)]
+    labels[out] = BACKGROUND
+    remaining[out] = True

@@ -50,12 +50,14 @@ from .parts import BACKGROUND, LANDMARK_KEYS
 from .peel import (
     MIN_UNDERARM_OFFSET,
     THIGH_TOP_REACH,
+    THIGH_TUBE,
     anchor_ring,
     claim_beyond_armholes,
     cut_armhole,
     cut_thigh_top,
     detour,
     fill_unlabelled,
+    keep_to_tube,
     peel_parts,
     split_head,
     split_limb_at_joint,
@@ -579,6 +581,8 @@ def _locate_and_peel(
         prof = named[tip]
         bones = (distal_axis_point(prof), positions[knee], prof.root_centre)
         split_limb_at_joint(work, labels, parts, bones)
+        # and a thigh keeps to a tube round its bone
+        keep_to_tube(work, labels, remaining, parts[1], bones[1:], THIGH_TUBE)
     # the thighs' tops, along the groin crease and the gluteal fold, where
     # the hip is straight: bent (sitting, squatting), the foot's rings
     # already reach the fold, and the plane would take the buttock and belly

@@ -370,6 +370,25 @@ def test_a_bent_limb_is_split_through_its_joint():
     assert labels[600] == 10  # other parts are left alone
 
 
+def test_a_thigh_kept_to_its_tube_gives_back_the_flesh_it_spilled_onto():
+    from pcseg.peel import keep_to_tube
+
+    rng = np.random.default_rng(0)
+    # a thigh 6 cm round a bone from z = 0 to 0.4, and a belly 20 cm off it
+    # that the thigh's ball took across a contact
+    angle, z = rng.uniform(0, 2 * np.pi, 400), rng.uniform(0, 0.4, 400)
+    thigh = np.column_stack([0.06 * np.cos(angle), 0.06 * np.sin(angle), z])
+    belly = rng.normal([0.2, 0.0, 0.3], 0.02, (60, 3))
+    other = np.array([[0.0, 0.3, 0.2]])
+    points = np.vstack([thigh, belly, other])
+    labels = np.array([6] * 460 + [8])
+    remaining = np.zeros(461, dtype=bool)
+    keep_to_tube(points, labels, remaining, 6, (np.zeros(3), np.array([0.0, 0.0, 0.4])), 1.5)
+    assert (labels[:400] == 6).all() and not remaining[:400].any()
+    assert (labels[400:460] == 0).all() and remaining[400:460].all()
+    assert labels[460] == 8 and not remaining[460]  # another part is left alone
+
+
 def test_the_detour_ellipse_keeps_the_forearm_and_leaves_the_touched_thigh():
     points, graph, rings, _, expected = stick_figure()
     # the left hand rests on the left thigh: one contact edge, 5 cm long

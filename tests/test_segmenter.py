@@ -173,6 +173,14 @@ def test_a_squat_s_thighs_leave_the_buttocks_to_the_lower_torso():
     assert np.isin(fit.labels_[lower_torso], (6, 8)).mean() < 0.3
 
 
+def test_a_squat_s_thighs_keep_off_the_chest_they_fold_against():
+    # the thighs' balls grew across the contact onto the chest: 13% of the
+    # upper torso went to the thighs
+    case = data_synth.generate_case("squat", seed=2)
+    fit = Segmenter().fit(case.points)
+    assert np.isin(fit.labels_[case.labels == 10], (6, 8)).mean() < 0.1
+
+
 #: the stick person with its thighs pressed together from the knees (z = 0.5)
 #: to the hips, shins apart, feet pointing forward (-y)
 PRESSED_THIGHS = (
