@@ -565,13 +565,14 @@ def _locate_and_peel(
             bones = (work[hand_nodes[tip_key]], positions[joint_key], positions[under_key])
             split_limb_at_joint(work, labels, parts, bones)
     waist_ring = np.empty(0, dtype=np.int64)
+    flexion = _thigh_flexions(named, positions)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
     else:
         # the girths count the tops of the thighs, which reach above the
         # crotch: without them the hips can look narrower than the waist
         # except a thigh folded up beside the belly (squatting), which is no hip
-        hips = _thighs_below_the_waist(named, positions)
+        hips = [part for part, angle in flexion.items() if angle < WAIST_FOLDED_THIGH]
         torso_and_hips = remaining | (alive & np.isin(labels, hips))
         positions["fp12"], waist_ring, confidence["fp12"] = waist_centre(
             work, torso_and_hips, positions["fp11"], positions["fp13"]
@@ -587,7 +588,7 @@ def _locate_and_peel(
     # the hip is straight: bent (sitting, squatting), the foot's rings
     # already reach the fold, and the plane would take the buttock and belly
     if "fp11" not in override:
-        _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, left)
+        _cut_thigh_tops(work, labels, remaining, alive, named, positions, flexion, front, left)
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
         split_torso_by_sections(
@@ -667,18 +668,19 @@ def _place_underarms(positions, work, armpits, named_left, left, override):
     return misplaced
 
 
-def _cut_thigh_tops(work, labels, remaining, alive, named, positions, front, left):
+def _cut_thigh_tops(work, labels, remaining, alive, named, positions, flexion, front, left):
     """Cut each straight thigh's top at its oblique plane (``peel.cut_thigh_top``), in place.
 
-    A thigh bent from the torso's axis by ``THIGH_TOP_MAX_FLEXION`` or more
-    is left as it is. The plane decides within ``THIGH_TOP_REACH`` root
+    A thigh bent from the torso's axis (``flexion``, from
+    :func:`_thigh_flexions`) by ``THIGH_TOP_MAX_FLEXION`` or more is left
+    as it is. The plane decides within ``THIGH_TOP_REACH`` root
     radii of the root ring's centre, on the thigh's own side of the
     perineum (whatever the user named the legs).
     """
     torso_axis = positions["fp13"] - positions["fp11"]
-    for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10")):
+    for part, tip in ((6, "fp7"), (8, "fp9")):
         prof = named[tip]
-        if _thigh_flexion(prof, positions[knee], torso_axis) >= THIGH_TOP_MAX_FLEXION:
+        if flexion[part] >= THIGH_TOP_MAX_FLEXION:
             continue
         side = left if (prof.root_centre - positions["fp11"]) @ left >= 0 else -left
         plane = thigh_top_plane(prof.root_centre, prof.root_radius, torso_axis, front, side)
@@ -699,23 +701,20 @@ def _leg_root_floor(head_distance):
     return floor
 
 
-def _thighs_below_the_waist(named, positions):
-    """Thigh part ids (6, 8) whose tops count in the waist's girths.
+def _thigh_flexions(named, positions):
+    """Thigh part id (6, 8) -> radians between the thigh and the torso's axis.
 
-    A thigh bent from the torso's axis by ``WAIST_FOLDED_THIGH`` or more
-    (squatting) lies folded up beside the belly and is left out.
+    The thigh runs from its knee to its root ring's centre, the torso's axis
+    from the perineum to the neck. A thigh folded by ``WAIST_FOLDED_THIGH``
+    or more (squatting) lies up beside the belly and is no hip for the
+    waist's girths; one bent by ``THIGH_TOP_MAX_FLEXION`` or more keeps its
+    top as the rings found it.
     """
     torso_axis = positions["fp13"] - positions["fp11"]
-    return [
-        part
+    return {
+        part: _angle(named[tip].root_centre - positions[knee], torso_axis)
         for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10"))
-        if _thigh_flexion(named[tip], positions[knee], torso_axis) < WAIST_FOLDED_THIGH
-    ]
-
-
-def _thigh_flexion(profile, knee, torso_axis):
-    """Radians between a thigh (knee to its root ring's centre) and the torso's axis."""
-    return _angle(profile.root_centre - knee, torso_axis)
+    }
 
 
 def _held_by_user(left_hand, right_hand):
