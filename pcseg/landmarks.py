@@ -402,6 +402,7 @@ def limb_profile(
     tip: int,
     kind: str,
     min_root_distance: float | None = None,
+    joint_distance: float | None = None,
 ) -> LimbProfile:
     """Root and joint of one limb from the rings around its tip.
 
@@ -416,6 +417,9 @@ def limb_profile(
     min_root_distance : float, optional
         Metres from the tip before which no root is searched; defaults to
         ``MIN_ROOT_DISTANCE[kind]``.
+    joint_distance : float, optional
+        Metres from the tip to the joint of a straight limb (no bend found);
+        defaults to ``JOINT_SHARE[kind]`` of the tip-to-root distance.
 
     Returns
     -------
@@ -451,7 +455,9 @@ def limb_profile(
     if from_bend:
         joint_ring = lo + int(np.nanargmax(np.nan_to_num(window, nan=-1.0)))
     else:
-        joint_ring = int(round(JOINT_SHARE[kind] * root_distance / RING_STEP))
+        if joint_distance is None:
+            joint_distance = JOINT_SHARE[kind] * root_distance
+        joint_ring = int(round(joint_distance / RING_STEP))
     joint_ring = int(np.clip(joint_ring, 1, root))
     joint = _ring_centre(rings, joint_ring)
     return LimbProfile(

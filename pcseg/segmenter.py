@@ -77,6 +77,14 @@ LEG_ROOT_REACH = 0.8
 #: 0.41-0.47 (geodesic lengths hold in every posture; contacts between the
 #: thighs do not shorten the way from the foot to the head)
 LEG_HEAD_SHARE = 0.46
+#: toes-to-knee share of the toes-to-crown geodesic distance, for a straight
+#: leg: 0.329 (sd 0.012) over 180 straight legs of two development sets
+#: (seeds 101, 17171), where Drillis & Contini's foot-to-ankle 0.12 plus
+#: shank 0.246 of stature over the measured toes-to-crown 1.13 statures give
+#: 0.324. Nearer than the share of the toes-to-root distance (mean error
+#: 0.0073 of stature against 0.0095): the root moves with the contacts
+#: round the thighs, the crown does not.
+KNEE_HEAD_SHARE = 0.33
 #: limb radii between a hand's root-ring centre and its underarm beyond which
 #: the hand's rings spilled at a contact (a free arm's root is beside it)
 SPILLED_ROOT_OFFSET = 3.0
@@ -317,12 +325,13 @@ def _locate_and_peel(
     # no leg root short of its share of the way to the head: thighs pressed
     # together spill a foot's rings onto the other thigh, which spread early
     leg_floor = {t: _leg_root_floor(distances[t][head_top]) for t in limbs["leg"]}
+    knee_at = {t: _straight_knee_distance(distances[t][head_top]) for t in limbs["leg"]}
     profiles = {
-        kind: [
-            limb_profile(work, distances[t], t, kind, leg_floor[t] if kind == "leg" else None)
-            for t in limbs[kind]
-        ]
-        for kind in limbs
+        "arm": [limb_profile(work, distances[t], t, "arm") for t in limbs["arm"]],
+        "leg": [
+            limb_profile(work, distances[t], t, "leg", leg_floor[t], knee_at[t])
+            for t in limbs["leg"]
+        ],
     }
     front, front_conf = facing_direction(work, profiles["leg"], UP)
     left = np.cross(UP, front)
@@ -369,7 +378,9 @@ def _locate_and_peel(
         reach = LEG_ROOT_REACH * float(distances[prof.tip][crotch])
         # (a profile already searched from its floor would come out the same)
         if prof.root_distance < reach and reach > leg_floor[prof.tip]:
-            named[tip_key] = prof = limb_profile(work, distances[prof.tip], prof.tip, "leg", reach)
+            named[tip_key] = prof = limb_profile(
+                work, distances[prof.tip], prof.tip, "leg", reach, knee_at.get(prof.tip)
+            )
             positions[joint_key] = prof.joint
     # a bent knee's kneecap is an HKS candidate; the rings of a leg folded
     # calf on thigh spill at the contact and miss the knee
@@ -699,6 +710,16 @@ def _leg_root_floor(head_distance):
     if np.isfinite(head_distance):
         floor = max(floor, LEG_HEAD_SHARE * float(head_distance))
     return floor
+
+
+def _straight_knee_distance(head_distance):
+    """Metres from the toes to a straight leg's knee: ``KNEE_HEAD_SHARE`` of the way to the crown.
+
+    None (the share of the leg's own length) where the head is out of reach.
+    """
+    if not np.isfinite(head_distance):
+        return None
+    return KNEE_HEAD_SHARE * float(head_distance)
 
 
 def _thigh_flexions(named, positions):

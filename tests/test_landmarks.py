@@ -200,6 +200,21 @@ def test_a_straight_leg_has_its_knee_above_the_ankle_bend():
     assert 0.35 < leg.joint[2] < 0.6 and abs(leg.joint[1]) < 0.03
 
 
+def test_a_straight_leg_s_knee_can_be_given_as_a_distance_from_the_toes():
+    feet = [((s * 0.12, 0, 0.06), (s * 0.12, -0.28, 0.04), 0.045) for s in (-1, 1)]
+    points = _working_set(SEGMENTS + feet, 9)
+    toe = int(np.argmin(np.where(points[:, 0] > 0, points[:, 1], np.inf)))
+    d_toe = geodesic_distances(geodesic_graph(points), toe)
+    shared = limb_profile(points, d_toe, toe, "leg")
+    given = limb_profile(points, d_toe, toe, "leg", joint_distance=0.6)
+    # the knee's ring is the one 0.6 m from the toes, on the leg's axis
+    knee_ring = np.flatnonzero(np.abs(d_toe - 0.6) < 0.01)
+    assert np.linalg.norm(given.joint - points[knee_ring].mean(axis=0)) < 0.03
+    assert abs(given.joint[2] - shared.joint[2]) > 0.05
+    # the rest of the profile does not change
+    assert given.root_distance == shared.root_distance
+
+
 def test_a_leg_s_joint_is_searched_past_the_ankle_even_when_its_root_came_early():
     # a leg's root at the crotch, 1.0 m from the toes: the window's shares decide
     assert joint_search_window(50, "leg") == (22, 42)

@@ -10,11 +10,13 @@ from pcseg.metrics import score_labels
 from pcseg.parts import LANDMARK_KEYS
 from pcseg.prepare import prepare_scan
 from pcseg.segmenter import (
+    KNEE_HEAD_SHARE,
     LEG_HEAD_SHARE,
     Segmenter,
     _beside_torso,
     _leg_root_floor,
     _locate_and_peel,
+    _straight_knee_distance,
 )
 from tests.shapes import SEGMENTS, capsule_surface
 
@@ -233,6 +235,22 @@ def test_a_straight_leg_s_swerving_rings_near_the_crotch_are_no_knee():
     for key in ("fp8", "fp10"):
         error = np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) / shape["stature_m"]
         assert error < 0.03, (key, error)
+
+
+def test_a_straight_knee_lies_a_share_of_the_way_from_the_toes_to_the_crown():
+    # a heavy body's straight legs: at the share of the toes-to-root length,
+    # the knees were 0.016 and 0.017 of stature off
+    shape = {"stature_m": 1.772, "sex": "male", "girth": 1.311, "shoulders": 0.9867, "hips": 0.9683}
+    case = data_synth.generate_case("arm_raised", seed=78017617, shape=shape, units="mm")
+    fit = Segmenter().fit(case.points)
+    for key in ("fp8", "fp10"):
+        error = np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) / (
+            1000 * shape["stature_m"]
+        )
+        assert error < 0.012, (key, error)
+    # with the head out of reach the leg's own length decides
+    assert _straight_knee_distance(np.inf) is None
+    assert _straight_knee_distance(2.0) == pytest.approx(KNEE_HEAD_SHARE * 2.0)
 
 
 def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
