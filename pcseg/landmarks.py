@@ -751,6 +751,76 @@ def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.
     return _ring_centre(rings, base), rings.members(base), confidence
 
 
+#: angular sectors round the torso axis in which a slab's innermost point is taken
+GIRTH_SECTORS = 24
+
+#: rounds that move a slab's centre to the centre of its innermost points
+GIRTH_CENTRE_ROUNDS = 2
+
+#: slices whose girth is within this share of the narrowest form the waist's
+#: plateau; the waist is its middle slice (the torso narrows into a broad
+#: plateau, and the minimum itself wanders along it with the sampling)
+WAIST_PLATEAU = 0.01
+
+
+def inner_shell_radius(
+    slab: np.ndarray,
+    axis: np.ndarray,
+    start: np.ndarray | None = None,
+    n_sectors: int = GIRTH_SECTORS,
+) -> tuple[float, np.ndarray]:
+    """Mean radius of a slab's innermost shell round the torso axis, and its centre.
+
+    An arm or hand resting on the torso lies outside the torso's own
+    surface: in each of ``n_sectors`` angular sectors round ``axis`` only
+    the point nearest the centre counts, so what rests on the torso (a hand
+    on the hip, a forearm across the belly) adds nothing to the girth. The
+    centre starts on the line through ``start`` along ``axis`` (else at the
+    slab's mean, which the arms pull their way) and moves,
+    ``GIRTH_CENTRE_ROUNDS`` times, to the centre of the circle fitted to the
+    innermost points.
+
+    Parameters
+    ----------
+    slab : (m, 3) float
+        Points of one torso slab.
+    axis : (3,) float
+        Unit torso axis.
+    start : (3,) float, optional
+        A point on the torso's axis line.
+    n_sectors : int
+
+    Returns
+    -------
+    radius : float
+        Mean over the sectors that hold points.
+    centre : (3,) float
+        At the level of the slab's mean along ``axis``.
+    """
+    u = perpendicular_unit(np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.eye(3)[1], axis)
+    v = np.cross(axis, u)
+    centre = slab.mean(axis=0)
+    if start is not None:
+        centre = start + ((centre - start) @ axis) * axis
+    for round_ in range(GIRTH_CENTRE_ROUNDS + 1):
+        flat = slab - centre
+        x, y = flat @ u, flat @ v
+        radius = np.hypot(x, y)
+        sector = ((np.arctan2(y, x) + np.pi) / (2 * np.pi) * n_sectors).astype(np.int64)
+        sector %= n_sectors
+        order = np.lexsort((radius, sector))
+        first = order[np.r_[True, sector[order][1:] != sector[order][:-1]]]
+        if round_ == GIRTH_CENTRE_ROUNDS or len(first) < 3:
+            break
+        # the centre of the circle through the innermost points (algebraic
+        # least squares): their mean leans to the side nearer the centre,
+        # which equal angles sample more densely
+        fit = np.column_stack([x[first], y[first], np.ones(len(first))])
+        (cx, cy, _), *_ = np.linalg.lstsq(fit, x[first] ** 2 + y[first] ** 2, rcond=None)
+        centre = centre + 0.5 * cx * u + 0.5 * cy * v
+    return float(radius[first].mean()), centre
+
+
 def waist_centre(
     points: np.ndarray,
     torso: np.ndarray,
@@ -763,11 +833,15 @@ def waist_centre(
 ) -> tuple[np.ndarray, np.ndarray, float]:
     """Centre of the narrowest torso slice between perineum and neck.
 
-    Each slice's girth is the mean distance of its points from their centre,
-    over a slab of ``2 * half_thickness`` of the axis, several point spacings
+    Each slice's girth is the mean radius of its innermost shell
+    (:func:`inner_shell_radius`: a hand on the hip or a forearm across the
+    belly that the peeling left on the torso does not widen it), over a
+    slab of ``2 * half_thickness`` of the axis, several point spacings
     thick: a working set of about 6,000 points holds some 30 in a slab one
     slice step thick, too few for a girth (a single slice could dip 10-30%
     below its neighbours and take the waist 0.1-0.17 of the axis away).
+    The waist is the middle of the slices within ``WAIST_PLATEAU`` of the
+    narrowest.
 
     Parameters
     ----------
@@ -796,28 +870,24 @@ def waist_centre(
     t = (points[index] - perineum) @ axis / length
     pts = points[index]
     step = (hi - lo) / (n_slices - 1)
-    best, best_r, best_ring, radii = None, np.inf, None, []
-    for s in np.linspace(lo, hi, n_slices):
+    levels = np.linspace(lo, hi, n_slices)
+    radii = np.full(n_slices, np.nan)
+    centres = np.zeros((n_slices, 3))
+    for i, s in enumerate(levels):
         sel = np.abs(t - s) < half_thickness
         if sel.sum() < 10:
-            radii.append(np.nan)
             continue
-        slab = pts[sel]
-        centre = slab.mean(axis=0)
-        flat = slab - centre
-        flat -= np.outer(flat @ axis, axis)
-        r = float(np.mean(np.linalg.norm(flat, axis=1)))
-        radii.append(r)
-        if r < best_r:
-            # the section itself, where part 9 meets part 10, is one step thick
-            ring = np.abs(t - s) < 0.5 * step
-            best_r, best, best_ring = r, centre, index[ring]
-    if best is None:
+        radii[i], centres[i] = inner_shell_radius(pts[sel], axis, perineum + s * length * axis)
+    if np.all(np.isnan(radii)):
         return perineum + 0.37 * (neck - perineum), np.empty(0, dtype=np.int64), 0.0
-    r = np.asarray(radii)
-
-    confidence = float(np.clip((np.nanmax(r) / best_r - 1.0) / 0.2, 0.0, 1.0))
-    return best, best_ring, confidence
+    narrowest = float(np.nanmin(radii))
+    # the torso narrows into a plateau: its middle, not the noisy minimum
+    plateau = np.flatnonzero(radii <= (1.0 + WAIST_PLATEAU) * narrowest)
+    chosen = int(plateau[np.argmin(np.abs(levels[plateau] - levels[plateau].mean()))])
+    # the section itself, where part 9 meets part 10, is one step thick
+    ring = index[np.abs(t - levels[chosen]) < 0.5 * step]
+    confidence = float(np.clip((np.nanmax(radii) / narrowest - 1.0) / 0.2, 0.0, 1.0))
+    return centres[chosen], ring, confidence
 
 
 def choose_body_tips(

@@ -20,6 +20,7 @@ from pcseg.landmarks import (
     head_over_feet,
     held_hand_elbow,
     higher_underarm,
+    inner_shell_radius,
     joint_search_window,
     kneecap_knee,
     limb_profile,
@@ -332,7 +333,13 @@ def test_waist_is_the_narrowest_section():
     )
     assert abs(centre[2] - 0.45) < 0.04
     assert np.all(np.abs(points[ring, 2] - centre[2]) < 0.05)
-    assert confidence > 0.5
+    # the confidence tells a waist from none (each slab's innermost shell
+    # is its narrowest part, so the girths differ less than mean radii do)
+    cylinder = np.column_stack([0.12 * np.cos(angle), 0.12 * np.sin(angle), z])
+    _, _, flat = waist_centre(
+        cylinder, np.ones(len(z), bool), np.array([0, 0, 0.0]), np.array([0, 0, 1.0])
+    )
+    assert confidence > 0.3 > 0.1 > flat
 
 
 def test_waist_girths_hold_enough_points_on_a_sparse_torso():
@@ -354,6 +361,70 @@ def test_waist_girths_hold_enough_points_on_a_sparse_torso():
         # the section handed on is one slice step thick, round the centre
         assert np.all(np.abs(points[ring, 2] - centre[2]) < 0.03)
     assert max(errors) < 0.06, errors
+
+
+def _surface_of_revolution(rng, n, radius_at):
+    z = rng.uniform(0.0, 1.0, n)
+    radius, angle = radius_at(z), rng.uniform(0, 2 * np.pi, n)
+    return np.column_stack([radius * np.cos(angle), radius * np.sin(angle), z])
+
+
+def _pressed_arm(rng, n, x, radius, torso_radius_at):
+    """A vertical cylinder from z 0.3 to 0.6 at ``x``, less what lies inside the torso."""
+    z = rng.uniform(0.3, 0.6, n)
+    angle = rng.uniform(0, 2 * np.pi, n)
+    points = np.column_stack([x + radius * np.cos(angle), radius * np.sin(angle), z])
+    inside = np.hypot(points[:, 0], points[:, 1]) < torso_radius_at(points[:, 2]) - 1e-3
+    return points[~inside]
+
+
+def test_the_inner_shell_of_a_slab_leaves_out_an_arm_resting_on_it():
+    # a torso section of radius 0.12 with an arm pressed to its side
+    rng = np.random.default_rng(0)
+    slab = _surface_of_revolution(rng, 8000, lambda z: np.full_like(z, 0.12))
+    slab = np.vstack([slab, _pressed_arm(rng, 900, 0.165, 0.045, lambda z: 0.12)])
+    slab = slab[np.abs(slab[:, 2] - 0.45) < 0.04]
+    axis = np.array([0.0, 0, 1])
+    flat = slab[:, :2] - slab[:, :2].mean(axis=0)
+    assert slab[:, 0].mean() > 0.03  # the arm pulls the mean its way
+    assert abs(np.mean(np.linalg.norm(flat, axis=1)) - 0.12) > 0.004
+    # from the slab's mean, or from an axis a few centimetres off
+    for start in (None, np.array([0.03, -0.02, 0.0])):
+        radius, centre = inner_shell_radius(slab, axis, start)
+        assert radius == pytest.approx(0.12, abs=0.002)
+        assert np.linalg.norm(centre[:2]) < 0.005
+        assert centre[2] == pytest.approx(slab[:, 2].mean())
+
+
+def test_the_waist_is_not_where_the_arms_rest_on_the_torso():
+    # forearms pressed to the sides from z 0.3 to 0.6 widened the mean
+    # girths round the narrowest section (z 0.45): the waist came out at 0.285
+    rng = np.random.default_rng(0)
+    radius_at = lambda z: 0.12 + 0.5 * (z - 0.45) ** 2  # noqa: E731
+    points = np.vstack(
+        [_surface_of_revolution(rng, 20000, radius_at)]
+        + [_pressed_arm(rng, 3000, side * 0.165, 0.045, radius_at) for side in (-1, 1)]
+    )
+    centre, _, _ = waist_centre(
+        points, np.ones(len(points), bool), np.zeros(3), np.array([0, 0, 1.0])
+    )
+    assert abs(centre[2] - 0.45) < 0.03, centre
+
+
+def test_the_waist_is_the_middle_of_the_narrowest_plateau():
+    # the torso is as narrow from z 0.35 to 0.55; a dip of 0.7% of the girth
+    # at 0.53 took the waist to the plateau's edge (0.52)
+    rng = np.random.default_rng(0)
+    plateau = lambda z: (  # noqa: E731
+        0.12
+        + 0.5 * np.maximum(np.abs(z - 0.45) - 0.1, 0) ** 2
+        - 0.0008 * np.exp(-(((z - 0.53) / 0.02) ** 2))
+    )
+    points = _surface_of_revolution(rng, 20000, plateau)
+    centre, _, _ = waist_centre(
+        points, np.ones(len(points), bool), np.zeros(3), np.array([0, 0, 1.0])
+    )
+    assert abs(centre[2] - 0.45) < 0.03, centre
 
 
 def test_the_feet_give_the_facing_direction():
