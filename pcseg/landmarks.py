@@ -15,7 +15,8 @@ metres with +z up (see :mod:`pcseg.prepare`):
    torso (its root: underarm, crotch), and the axis bends at the elbow or
    knee; a straight limb puts the joint at its anthropometric share of the
    tip-to-root length (an arm at the longer of that and a forearm,
-   :func:`arm_joint`). A hand resting on the body spills its rings there;
+   :func:`arm_joint`; a leg, when the caller gives it, at a share of the
+   way from the toes to the crown). A hand resting on the body spills its rings there;
    its elbow is then where the head's arm branch bends or ends
    (:func:`elbow_on_branch`), else on the ring one forearm's length from the
    hand (:func:`elbow_at_reach`), and a spilled underarm is its partner's
@@ -27,8 +28,10 @@ metres with +z up (see :mod:`pcseg.prepare`):
 4. *Torso.* The perineum is where the two feet's wavefronts meet (the
    lowest point of the crotch); the neck the base of the narrowest ring
    below the head; the waist line point the centre of the narrowest torso
-   slice between them. A leg's root is sought again past the crotch when
-   the rings fanning round a bent knee were taken for it.
+   slice between them, each slice's girth that of its innermost shell
+   (:func:`inner_shell_radius`), so arms resting on the torso do not count.
+   A leg's root is sought again past the crotch when the rings fanning
+   round a bent knee were taken for it.
 5. *The arms seen from the head* (:func:`arm_branches`). Below the armpits
    the head's level sets split into a ring per free arm beside the torso's;
    those branches survive a hand resting on the body, which the hand's own

@@ -379,7 +379,7 @@ def _locate_and_peel(
         # (a profile already searched from its floor would come out the same)
         if prof.root_distance < reach and reach > leg_floor[prof.tip]:
             named[tip_key] = prof = limb_profile(
-                work, distances[prof.tip], prof.tip, "leg", reach, knee_at.get(prof.tip)
+                work, distances[prof.tip], prof.tip, "leg", reach, knee_at[prof.tip]
             )
             positions[joint_key] = prof.joint
     # a bent knee's kneecap is an HKS candidate; the rings of a leg folded
