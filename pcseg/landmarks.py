@@ -824,6 +824,72 @@ def inner_shell_radius(
     return float(radius[first].mean()), centre
 
 
+#: how far out past its slab's innermost point, in its own sector, a point
+#: still lies on the torso's own surface (share of the perineum-to-neck length)
+SHELL_MARGIN = 0.08
+
+#: height of the slabs in which :func:`on_inner_shell` takes the innermost
+#: points (share of the perineum-to-neck length)
+SHELL_SLAB = 0.08
+
+
+def on_inner_shell(
+    points: np.ndarray,
+    mask: np.ndarray,
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    margin: float | None = None,
+    slab: float | None = None,
+    n_sectors: int = GIRTH_SECTORS,
+) -> np.ndarray:
+    """Which of the ``mask`` points lie on the innermost shell round the torso axis.
+
+    The points are cut into slabs along the perineum-to-neck axis and into
+    ``n_sectors`` angular sectors round it; a point is on the shell when it
+    lies no more than ``margin`` farther from the axis than the innermost
+    masked point of its slab and sector. A forearm that the torso's rings
+    took in (a hand on the hip joins it to the torso) stands out past the
+    torso's own surface.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    mask : (w,) bool
+        The points considered.
+    perineum, neck : (3,) float
+    margin, slab : float, optional
+        Shares of the perineum-to-neck length (``SHELL_MARGIN``, ``SHELL_SLAB``).
+    n_sectors : int
+
+    Returns
+    -------
+    on_shell : (w,) bool
+        False outside ``mask``.
+    """
+    margin = SHELL_MARGIN if margin is None else margin
+    slab = SHELL_SLAB if slab is None else slab
+    axis = neck - perineum
+    length = float(np.linalg.norm(axis))
+    axis = axis / length
+    index = np.flatnonzero(mask)
+    out = np.zeros(len(points), dtype=bool)
+    if not len(index):
+        return out
+    offset = points[index] - perineum
+    along = offset @ axis
+    flat = offset - np.outer(along, axis)
+    u = perpendicular_unit(np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.eye(3)[1], axis)
+    v = np.cross(axis, u)
+    radius = np.linalg.norm(flat, axis=1)
+    sector = ((np.arctan2(flat @ v, flat @ u) + np.pi) / (2 * np.pi) * n_sectors).astype(np.int64)
+    cell = np.floor(along / (slab * length)).astype(np.int64) * n_sectors + sector % n_sectors
+    _, inverse = np.unique(cell, return_inverse=True)
+    innermost = np.full(inverse.max() + 1, np.inf)
+    np.minimum.at(innermost, inverse, radius)
+    out[index] = radius <= innermost[inverse] + margin * length
+    return out
+
+
 def waist_centre(
     points: np.ndarray,
     torso: np.ndarray,

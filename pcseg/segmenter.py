@@ -40,6 +40,7 @@ from .landmarks import (
     limb_profile,
     mirror_misplaced_underarms,
     neck_centre,
+    on_inner_shell,
     perineum_node,
     refine_tips,
     ring_underarm,
@@ -422,6 +423,7 @@ def _locate_and_peel(
         branch, beside, armpits, arm_axes = arm_branches(
             work, graph, d_head, positions["fp13"], float(np.median(d_head[neck_ring])), left, UP
         )
+        beside = _kept_beside(work, beside, positions, [distances[t] for t in limbs["leg"]], crotch)
     # the side of the arm named left, against the other arm's root (one
     # root alone can sit across the midline: a hand on the opposite thigh)
     named_left = 1 if (rooted["fp1"].root_centre - rooted["fp4"].root_centre) @ left >= 0 else -1
@@ -631,6 +633,32 @@ def _locate_and_peel(
         positions,
         {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS},
     )
+
+
+def _kept_beside(work, beside, positions, foot_distances, crotch):
+    """The torso beside the arms that stays no arm: ``beside`` (w,) bool, thinned.
+
+    What stands out past the torso's own surface (``on_inner_shell``) is
+    dropped: a forearm that a hand on the hip joined to the torso's rings.
+    What lies nearer a foot than the crotch is kept whatever its place: a
+    thigh folded up beside the belly.
+
+    Parameters
+    ----------
+    work : (w, 3) float
+    beside : (w,) bool
+        The torso's rings beside the arm branches (``arm_branches``).
+    positions : dict
+        Landmark key -> (3,) float; needs fp11 and fp13.
+    foot_distances : list of (w,) float
+        Geodesic distance from each foot's tip.
+    crotch : int
+        The perineum's node.
+    """
+    legward = np.zeros(len(work), dtype=bool)
+    for d_foot in foot_distances:
+        legward |= d_foot < d_foot[crotch]
+    return beside & (on_inner_shell(work, beside, positions["fp11"], positions["fp13"]) | legward)
 
 
 def _place_underarms(positions, work, armpits, named_left, left, override):

@@ -26,6 +26,7 @@ from pcseg.landmarks import (
     limb_profile,
     mirror_misplaced_underarms,
     neck_centre,
+    on_inner_shell,
     perineum_node,
     refine_tips,
     ring_underarm,
@@ -394,6 +395,31 @@ def test_the_inner_shell_of_a_slab_leaves_out_an_arm_resting_on_it():
         assert radius == pytest.approx(0.12, abs=0.002)
         assert np.linalg.norm(centre[:2]) < 0.005
         assert centre[2] == pytest.approx(slab[:, 2].mean())
+
+
+def test_a_forearm_standing_out_from_the_torso_is_off_its_inner_shell():
+    # a torso of radius 0.12 (perineum at z 0, neck at 0.5) and a forearm
+    # 0.06-0.3 m out from its side, as the torso's rings take one in where
+    # a hand on the hip joins it to them (the margin is 0.08 x 0.5 m)
+    rng = np.random.default_rng(0)
+    torso = _surface_of_revolution(rng, 20000, lambda z: np.full_like(z, 0.12))
+    t = rng.uniform(0.0, 1.0, 1500)
+    forearm = np.column_stack([0.18 + 0.24 * t, rng.normal(0, 0.02, 1500), 0.45 + 0.3 * t])
+    points = np.vstack([torso, forearm])
+    mask = np.ones(len(points), dtype=bool)
+    mask[:100] = False  # only the masked points count
+    on = on_inner_shell(points, mask, np.zeros(3), np.array([0.0, 0, 0.5]))
+    assert on[100 : len(torso)].all()
+    assert not on[:100].any()
+    assert not on[len(torso) :].any()
+    # with the torso left out, the forearm is a shell of its own
+    alone = on_inner_shell(
+        points,
+        np.r_[np.zeros(len(torso), bool), np.ones(1500, bool)],
+        np.zeros(3),
+        np.array([0.0, 0, 0.5]),
+    )
+    assert alone[len(torso) :].mean() > 0.3
 
 
 def test_the_waist_is_not_where_the_arms_rest_on_the_torso():

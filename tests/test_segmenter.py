@@ -6,7 +6,7 @@ import pytest
 import data_synth
 from pcseg.geodesic import geodesic_distances, geodesic_graph, largest_components
 from pcseg.landmarks import MIN_ROOT_DISTANCE, limb_profile
-from pcseg.metrics import score_labels
+from pcseg.metrics import per_part_iou, score_labels
 from pcseg.parts import LANDMARK_KEYS
 from pcseg.prepare import prepare_scan
 from pcseg.segmenter import (
@@ -289,6 +289,38 @@ def test_a_spilled_elbow_lies_out_at_its_own_side():
     assert not _beside_torso(elbow, positions, -left)  # the right arm's
     assert not _beside_torso(np.array([0.03, 0.2, 1.0]), positions, left)  # the belly's front
     assert _beside_torso(np.array([0.03, 0.2, 1.0]), positions, None)  # no test asked
+
+
+def test_a_forearm_from_a_hand_on_the_hip_is_no_torso_beside_the_arm():
+    # the hand joins the forearm to the torso's rings, which took 75% of it
+    # as the torso beside the arm (left lower arm IoU 0.23)
+    case = data_synth.generate_case(
+        "hands_on_hips",
+        seed=1084941600,
+        floor=True,
+        n_cameras=6,
+        shape={"sex": "male", "girth": 0.949},
+    )
+    fit = Segmenter().fit(case.points)
+    assert per_part_iou(fit.labels_, case.labels)[1] > 0.45
+
+
+def test_a_squat_s_thighs_stay_no_arm_beside_the_belly():
+    # the folded thighs stand out past the torso's surface too, but lie
+    # nearer a foot than the crotch: without that the lower arm resting on
+    # them took 7.5% of the legs
+    case = data_synth.generate_case(
+        "squat",
+        seed=1361365402,
+        units="mm",
+        up="y",
+        floor=True,
+        n_cameras=8,
+        shape={"sex": "female", "girth": 1.063},
+    )
+    fit = Segmenter().fit(case.points)
+    legs = np.isin(case.labels, [5, 6, 7, 8])
+    assert np.mean(np.isin(fit.labels_[legs], [1, 2, 3, 4])) < 0.05
 
 
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
