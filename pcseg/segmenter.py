@@ -115,6 +115,11 @@ MIN_ELBOW_OFFSET = 0.15
 #: (the true tips of held hands lie 2-4 cm apart; free hands far more)
 USER_HELD_GAP = 0.1
 
+#: points this near the torso's innermost shell (share of the perineum-to-neck
+#: length, about 1 cm) are its own surface, which no lower arm takes
+#: (``_torso_surface``)
+LOWER_ARM_SHELL_MARGIN = 0.02
+
 UP = np.array([0.0, 0.0, 1.0])
 
 #: a guessed up axis is doubted, and another axis tried, when the head
@@ -512,6 +517,11 @@ def _locate_and_peel(
         if len(roots[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
     confine = {part: ~beside for part in (1, 2, 3, 4)}
+    # and no lower arm takes the torso's own surface it rests on (held
+    # hands in front of the belly)
+    torso_surface = _torso_surface(work, alive, positions)
+    for part in (1, 3):
+        confine[part] &= ~torso_surface
     # a spilled arm is peeled from its new elbow, without the spilled root's
     # ring, each part kept to the geodesic ellipse between its landmarks
     for part, tip_key in ((2, "fp1"), (4, "fp4")):
@@ -632,6 +642,22 @@ def _locate_and_peel(
         labels,
         positions,
         {k: float(np.clip(confidence.get(k, 0.0), 0, 1)) for k in LANDMARK_KEYS},
+    )
+
+
+def _torso_surface(work, alive, positions):
+    """The torso's own surface between perineum and neck: (w,) bool.
+
+    The ``alive`` points at most ``LOWER_ARM_SHELL_MARGIN`` of the
+    perineum-to-neck length outside the innermost point of their slab and
+    sector (``on_inner_shell``): a forearm or hand resting on the torso
+    lies farther out.
+    """
+    axis = positions["fp13"] - positions["fp11"]
+    along = (work - positions["fp11"]) @ axis / (axis @ axis)
+    between = alive & (along > 0.0) & (along < 1.0)
+    return on_inner_shell(
+        work, between, positions["fp11"], positions["fp13"], margin=LOWER_ARM_SHELL_MARGIN
     )
 
 

@@ -323,6 +323,20 @@ def test_a_squat_s_thighs_stay_no_arm_beside_the_belly():
     assert np.mean(np.isin(fit.labels_[legs], [1, 2, 3, 4])) < 0.05
 
 
+def test_held_hands_resting_on_a_heavy_belly_leave_it_to_the_torso():
+    # the lower arms took 12.6% of the torso, most of it the belly under them
+    case = data_synth.generate_case(
+        "hands_joined",
+        seed=1224846224,
+        outliers=True,
+        n_cameras=4,
+        shape={"sex": "male", "girth": 1.259},
+    )
+    fit = Segmenter().fit(case.points)
+    torso = np.isin(case.labels, [9, 10])
+    assert np.mean(np.isin(fit.labels_[torso], [1, 3])) < 0.08
+
+
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
     # both hands' rings spill onto the chest, so neither root gives an
     # underarm: the hands swap all the same, towards the usual underarms
