@@ -116,9 +116,9 @@ MIN_ELBOW_OFFSET = 0.15
 USER_HELD_GAP = 0.1
 
 #: points this near the torso's innermost shell (share of the perineum-to-neck
-#: length, about 1 cm) are its own surface, which no lower arm takes
-#: (``_torso_surface``)
-LOWER_ARM_SHELL_MARGIN = 0.02
+#: length, about 1 cm) are its own surface, which the arms' peeling does not
+#: take (``_torso_surface``; the armholes still give the shoulder to the arm)
+TORSO_SURFACE_MARGIN = 0.02
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -517,10 +517,10 @@ def _locate_and_peel(
         if len(roots[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
     }
     confine = {part: ~beside for part in (1, 2, 3, 4)}
-    # and no lower arm takes the torso's own surface it rests on (held
-    # hands in front of the belly)
+    # and no arm takes the torso's own surface it rests on (held hands in
+    # front of the belly, an arm pressed to the side)
     torso_surface = _torso_surface(work, alive, positions)
-    for part in (1, 3):
+    for part in (1, 2, 3, 4):
         confine[part] &= ~torso_surface
     # a spilled arm is peeled from its new elbow, without the spilled root's
     # ring, each part kept to the geodesic ellipse between its landmarks
@@ -648,16 +648,16 @@ def _locate_and_peel(
 def _torso_surface(work, alive, positions):
     """The torso's own surface between perineum and neck: (w,) bool.
 
-    The ``alive`` points at most ``LOWER_ARM_SHELL_MARGIN`` of the
+    The ``alive`` points at most ``TORSO_SURFACE_MARGIN`` of the
     perineum-to-neck length outside the innermost point of their slab and
-    sector (``on_inner_shell``): a forearm or hand resting on the torso
-    lies farther out.
+    sector (``on_inner_shell``): an arm or hand resting on the torso lies
+    farther out.
     """
     axis = positions["fp13"] - positions["fp11"]
     along = (work - positions["fp11"]) @ axis / (axis @ axis)
     between = alive & (along > 0.0) & (along < 1.0)
     return on_inner_shell(
-        work, between, positions["fp11"], positions["fp13"], margin=LOWER_ARM_SHELL_MARGIN
+        work, between, positions["fp11"], positions["fp13"], margin=TORSO_SURFACE_MARGIN
     )
 
 

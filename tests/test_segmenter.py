@@ -337,6 +337,20 @@ def test_held_hands_resting_on_a_heavy_belly_leave_it_to_the_torso():
     assert np.mean(np.isin(fit.labels_[torso], [1, 3])) < 0.08
 
 
+def test_heavy_arms_resting_on_the_sides_leave_them_to_the_torso():
+    # the upper arms took 18% of the torso, its sides under them
+    case = data_synth.generate_case(
+        "arms_down",
+        seed=1404150835,
+        up="y",
+        n_cameras=5,
+        shape={"sex": "female", "girth": 1.333},
+    )
+    fit = Segmenter().fit(case.points)
+    torso = np.isin(case.labels, [9, 10])
+    assert np.mean(np.isin(fit.labels_[torso], [2, 4])) < 0.12
+
+
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
     # both hands' rings spill onto the chest, so neither root gives an
     # underarm: the hands swap all the same, towards the usual underarms
