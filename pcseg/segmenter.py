@@ -587,6 +587,9 @@ def _locate_and_peel(
             confidence[joint_key] = 0.7 * confidence[tip_key]
             bones = (work[hand_nodes[tip_key]], positions[joint_key], positions[under_key])
             split_limb_at_joint(work, labels, parts, bones)
+    # and below the underarms, whatever the branches and armholes added, the
+    # torso's own surface is torso (over the shoulder it is the deltoid's)
+    _release_torso_surface(work, labels, remaining, torso_surface, positions)
     waist_ring = np.empty(0, dtype=np.int64)
     flexion = _thigh_flexions(named, positions)
     if "fp12" in override:
@@ -659,6 +662,31 @@ def _torso_surface(work, alive, positions):
     return on_inner_shell(
         work, between, positions["fp11"], positions["fp13"], margin=TORSO_SURFACE_MARGIN
     )
+
+
+def _release_torso_surface(work, labels, remaining, torso_surface, positions):
+    """Give the torso's own surface below each underarm back from that side's arm, in place.
+
+    Nodes of ``torso_surface`` (:func:`_torso_surface`) labelled with an
+    arm's part (1-2 for the arm of ``fp3``, 3-4 for that of ``fp6``) that
+    lie below its underarm along the perineum-to-neck axis become
+    unlabelled and ``remaining`` again.
+
+    Parameters
+    ----------
+    work : (w, 3) float
+    labels : (w,) int
+    remaining : (w,) bool
+    torso_surface : (w,) bool
+    positions : dict
+        Landmark key -> (3,) float; needs fp3, fp6, fp11 and fp13.
+    """
+    axis = positions["fp13"] - positions["fp11"]
+    for parts, under_key in (((1, 2), "fp3"), ((3, 4), "fp6")):
+        below = (work - positions[under_key]) @ axis < 0.0
+        back = torso_surface & below & np.isin(labels, parts)
+        labels[back] = BACKGROUND
+        remaining[back] = True
 
 
 def _kept_beside(work, beside, positions, foot_distances, crotch):

@@ -16,6 +16,7 @@ from pcseg.segmenter import (
     _beside_torso,
     _leg_root_floor,
     _locate_and_peel,
+    _release_torso_surface,
     _straight_knee_distance,
 )
 from tests.shapes import SEGMENTS, capsule_surface
@@ -349,6 +350,41 @@ def test_heavy_arms_resting_on_the_sides_leave_them_to_the_torso():
     fit = Segmenter().fit(case.points)
     torso = np.isin(case.labels, [9, 10])
     assert np.mean(np.isin(fit.labels_[torso], [2, 4])) < 0.12
+
+
+def test_the_torso_s_surface_below_an_underarm_goes_back_from_that_arm():
+    # perineum to neck up z; the left underarm at z 1.3, the right at 1.2
+    positions = {
+        "fp11": np.array([0.0, 0, 0.8]),
+        "fp13": np.array([0.0, 0, 1.4]),
+        "fp3": np.array([0.2, 0, 1.3]),
+        "fp6": np.array([-0.2, 0, 1.2]),
+    }
+    work = np.array([[0.15, 0, z] for z in (1.25, 1.35, 1.15, 1.25)] + [[-0.15, 0, 1.1]])
+    labels = np.array([2, 2, 1, 4, 4])
+    surface = np.array([True, True, True, True, False])
+    remaining = np.zeros(5, dtype=bool)
+    _release_torso_surface(work, labels, remaining, surface, positions)
+    # below fp3: parts 1 and 2 go; above it (the deltoid) stays; part 4 is
+    # above fp6; the last node is no torso surface
+    assert labels.tolist() == [0, 2, 0, 4, 4]
+    assert remaining.tolist() == [True, False, True, False, False]
+
+
+def test_a_walking_arm_leaves_the_torso_s_side_below_its_underarm():
+    # the right upper arm's branch and armhole took the side of the chest
+    # under it: 17.5% of the torso went to the upper arms
+    case = data_synth.generate_case(
+        "walking",
+        seed=1598227483,
+        units="mm",
+        up="y",
+        n_cameras=6,
+        shape={"sex": "female", "girth": 0.861},
+    )
+    fit = Segmenter().fit(case.points)
+    torso = np.isin(case.labels, [9, 10])
+    assert np.mean(np.isin(fit.labels_[torso], [2, 4])) < 0.155
 
 
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
