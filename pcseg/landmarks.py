@@ -35,7 +35,9 @@ metres with +z up (see :mod:`pcseg.prepare`):
 5. *The arms seen from the head* (:func:`arm_branches`). Below the armpits
    the head's level sets split into a ring per free arm beside the torso's;
    those branches survive a hand resting on the body, which the hand's own
-   rings do not.
+   rings do not. The torso's ring beside them, and the torso's own surface
+   the arms may not take, are the points on its innermost shell
+   (:func:`on_inner_shell`).
 """
 
 from __future__ import annotations
@@ -766,6 +768,17 @@ GIRTH_CENTRE_ROUNDS = 2
 WAIST_PLATEAU = 0.01
 
 
+def _cross_axis_basis(axis: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Two unit vectors (3,) normal to the unit ``axis`` and to each other."""
+    u = perpendicular_unit(np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.eye(3)[1], axis)
+    return u, np.cross(axis, u)
+
+
+def _sector(x: np.ndarray, y: np.ndarray, n_sectors: int) -> np.ndarray:
+    """Angular sector (0 to ``n_sectors`` - 1) of each point (x, y) round the origin; (m,) int."""
+    return ((np.arctan2(y, x) + np.pi) / (2 * np.pi) * n_sectors).astype(np.int64) % n_sectors
+
+
 def inner_shell_radius(
     slab: np.ndarray,
     axis: np.ndarray,
@@ -800,8 +813,7 @@ def inner_shell_radius(
     centre : (3,) float
         At the level of the slab's mean along ``axis``.
     """
-    u = perpendicular_unit(np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.eye(3)[1], axis)
-    v = np.cross(axis, u)
+    u, v = _cross_axis_basis(axis)
     centre = slab.mean(axis=0)
     if start is not None:
         centre = start + ((centre - start) @ axis) * axis
@@ -809,8 +821,7 @@ def inner_shell_radius(
         flat = slab - centre
         x, y = flat @ u, flat @ v
         radius = np.hypot(x, y)
-        sector = ((np.arctan2(y, x) + np.pi) / (2 * np.pi) * n_sectors).astype(np.int64)
-        sector %= n_sectors
+        sector = _sector(x, y, n_sectors)
         order = np.lexsort((radius, sector))
         first = order[np.r_[True, sector[order][1:] != sector[order][:-1]]]
         if round_ == GIRTH_CENTRE_ROUNDS or len(first) < 3:
@@ -825,7 +836,9 @@ def inner_shell_radius(
 
 
 #: how far out past its slab's innermost point, in its own sector, a point
-#: still lies on the torso's own surface (share of the perineum-to-neck length)
+#: still lies on the innermost shell by default (share of the perineum-to-neck
+#: length, 4 cm or so): the torso's ring beside an arm keeps no more (a
+#: forearm joined to it by a hand on the hip stands farther out)
 SHELL_MARGIN = 0.08
 
 #: height of the slabs in which :func:`on_inner_shell` takes the innermost
@@ -878,11 +891,10 @@ def on_inner_shell(
     offset = points[index] - perineum
     along = offset @ axis
     flat = offset - np.outer(along, axis)
-    u = perpendicular_unit(np.array([1.0, 0.0, 0.0]) if abs(axis[0]) < 0.9 else np.eye(3)[1], axis)
-    v = np.cross(axis, u)
+    u, v = _cross_axis_basis(axis)
     radius = np.linalg.norm(flat, axis=1)
-    sector = ((np.arctan2(flat @ v, flat @ u) + np.pi) / (2 * np.pi) * n_sectors).astype(np.int64)
-    cell = np.floor(along / (slab * length)).astype(np.int64) * n_sectors + sector % n_sectors
+    sector = _sector(flat @ u, flat @ v, n_sectors)
+    cell = np.floor(along / (slab * length)).astype(np.int64) * n_sectors + sector
     _, inverse = np.unique(cell, return_inverse=True)
     innermost = np.full(inverse.max() + 1, np.inf)
     np.minimum.at(innermost, inverse, radius)

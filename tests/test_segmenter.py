@@ -32,6 +32,18 @@ def a_pose_fit(a_pose):
     return Segmenter().fit(a_pose.points)
 
 
+def _fit_generated(pose, seed, **kwargs):
+    """A data_synth case and the Segmenter fitted to it."""
+    case = data_synth.generate_case(pose, seed=seed, **kwargs)
+    return case, Segmenter().fit(case.points)
+
+
+def _share_labelled(case, fit, truth_parts, parts):
+    """Share of the points of ``truth_parts`` that came out as one of ``parts``."""
+    truth = np.isin(case.labels, truth_parts)
+    return float(np.mean(np.isin(fit.labels_[truth], parts)))
+
+
 def test_every_point_gets_exactly_one_body_label(a_pose, a_pose_fit):
     labels = a_pose_fit.labels_
     assert labels.shape == (len(a_pose.points),)
@@ -295,14 +307,9 @@ def test_a_spilled_elbow_lies_out_at_its_own_side():
 def test_a_forearm_from_a_hand_on_the_hip_is_no_torso_beside_the_arm():
     # the hand joins the forearm to the torso's rings, which took 75% of it
     # as the torso beside the arm (left lower arm IoU 0.23)
-    case = data_synth.generate_case(
-        "hands_on_hips",
-        seed=1084941600,
-        floor=True,
-        n_cameras=6,
-        shape={"sex": "male", "girth": 0.949},
+    case, fit = _fit_generated(
+        "hands_on_hips", 1084941600, floor=True, n_cameras=6, shape={"sex": "male", "girth": 0.949}
     )
-    fit = Segmenter().fit(case.points)
     assert per_part_iou(fit.labels_, case.labels)[1] > 0.45
 
 
@@ -310,46 +317,36 @@ def test_a_squat_s_thighs_stay_no_arm_beside_the_belly():
     # the folded thighs stand out past the torso's surface too, but lie
     # nearer a foot than the crotch: without that the lower arm resting on
     # them took 7.5% of the legs
-    case = data_synth.generate_case(
+    case, fit = _fit_generated(
         "squat",
-        seed=1361365402,
+        1361365402,
         units="mm",
         up="y",
         floor=True,
         n_cameras=8,
         shape={"sex": "female", "girth": 1.063},
     )
-    fit = Segmenter().fit(case.points)
-    legs = np.isin(case.labels, [5, 6, 7, 8])
-    assert np.mean(np.isin(fit.labels_[legs], [1, 2, 3, 4])) < 0.05
+    assert _share_labelled(case, fit, [5, 6, 7, 8], [1, 2, 3, 4]) < 0.05
 
 
 def test_held_hands_resting_on_a_heavy_belly_leave_it_to_the_torso():
     # the lower arms took 12.6% of the torso, most of it the belly under them
-    case = data_synth.generate_case(
+    case, fit = _fit_generated(
         "hands_joined",
-        seed=1224846224,
+        1224846224,
         outliers=True,
         n_cameras=4,
         shape={"sex": "male", "girth": 1.259},
     )
-    fit = Segmenter().fit(case.points)
-    torso = np.isin(case.labels, [9, 10])
-    assert np.mean(np.isin(fit.labels_[torso], [1, 3])) < 0.08
+    assert _share_labelled(case, fit, [9, 10], [1, 3]) < 0.08
 
 
 def test_heavy_arms_resting_on_the_sides_leave_them_to_the_torso():
     # the upper arms took 18% of the torso, its sides under them
-    case = data_synth.generate_case(
-        "arms_down",
-        seed=1404150835,
-        up="y",
-        n_cameras=5,
-        shape={"sex": "female", "girth": 1.333},
+    case, fit = _fit_generated(
+        "arms_down", 1404150835, up="y", n_cameras=5, shape={"sex": "female", "girth": 1.333}
     )
-    fit = Segmenter().fit(case.points)
-    torso = np.isin(case.labels, [9, 10])
-    assert np.mean(np.isin(fit.labels_[torso], [2, 4])) < 0.12
+    assert _share_labelled(case, fit, [9, 10], [2, 4]) < 0.12
 
 
 def test_the_torso_s_surface_below_an_underarm_goes_back_from_that_arm():
@@ -374,17 +371,15 @@ def test_the_torso_s_surface_below_an_underarm_goes_back_from_that_arm():
 def test_a_walking_arm_leaves_the_torso_s_side_below_its_underarm():
     # the right upper arm's branch and armhole took the side of the chest
     # under it: 17.5% of the torso went to the upper arms
-    case = data_synth.generate_case(
+    case, fit = _fit_generated(
         "walking",
-        seed=1598227483,
+        1598227483,
         units="mm",
         up="y",
         n_cameras=6,
         shape={"sex": "female", "girth": 0.861},
     )
-    fit = Segmenter().fit(case.points)
-    torso = np.isin(case.labels, [9, 10])
-    assert np.mean(np.isin(fit.labels_[torso], [2, 4])) < 0.155
+    assert _share_labelled(case, fit, [9, 10], [2, 4]) < 0.155
 
 
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
