@@ -628,6 +628,65 @@ def _segment_distance(points: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.nd
     return np.linalg.norm(points - (a + t[:, None] * ab), axis=1)
 
 
+def claim_resting_forearms(
+    points: np.ndarray,
+    graph: sparse.csr_matrix,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    off_torso: np.ndarray,
+    arms: dict[int, tuple[np.ndarray, np.ndarray, np.ndarray]],
+    axis: np.ndarray,
+    reach: float,
+) -> None:
+    """Give each lower arm what stands off the torso beside it, in place.
+
+    A forearm or hand resting on the torso is cut short by the peeling (a
+    spilled arm keeps to its geodesic ellipse, no arm takes the torso's own
+    surface), and what is left of it stands out past that surface. Such
+    ``remaining`` nodes of ``off_torso`` go to the lower arm nearest through
+    them, within ``reach``, when they lie nearer its forearm's bone than its
+    upper arm's and below its underarm: the upper arm and the shoulder stand
+    off the torso too.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    graph : (w, w) sparse matrix
+        Surface graph with edge lengths.
+    labels : (w,) int
+        Written.
+    remaining : (w,) bool
+        Nodes not yet labelled; written.
+    off_torso : (w,) bool
+        Nodes standing off the torso's own surface.
+    arms : dict
+        Lower arm's part id -> (hand tip, elbow, underarm), each (3,) float.
+    axis : (3,) float
+        Up the torso (perineum to neck), for "below the underarm".
+    reach : float
+        Geodesic metres from the lower arm's nodes.
+    """
+    arm = np.isin(labels, list(arms))
+    keep = np.flatnonzero(arm | (off_torso & remaining))
+    sources = np.flatnonzero(arm[keep])
+    if not len(sources):
+        return
+    sub = graph[keep][:, keep]
+    dist, _, nearest = csgraph.dijkstra(
+        sub, directed=False, indices=sources, min_only=True, return_predecessors=True
+    )
+    candidate = ~arm[keep] & (dist <= reach)
+    nodes, part = keep[candidate], labels[keep[nearest[candidate]]]
+    take = np.zeros(len(nodes), dtype=bool)
+    for lower, (hand, elbow, underarm) in arms.items():
+        mine = part == lower
+        xyz = points[nodes[mine]]
+        forearm = _segment_distance(xyz, hand, elbow) <= _segment_distance(xyz, elbow, underarm)
+        take[mine] = forearm & ((xyz - underarm) @ axis < 0.0)
+    labels[nodes[take]] = part[take]
+    remaining[nodes[take]] = False
+
+
 def split_limb_at_joint(
     points: np.ndarray,
     labels: np.ndarray,

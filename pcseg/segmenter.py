@@ -54,6 +54,7 @@ from .peel import (
     THIGH_TUBE,
     anchor_ring,
     claim_beyond_armholes,
+    claim_resting_forearms,
     cut_armhole,
     cut_thigh_top,
     detour,
@@ -119,6 +120,13 @@ USER_HELD_GAP = 0.1
 #: length, about 1 cm) are its own surface, which the arms' peeling does not
 #: take (``_torso_surface``; the armholes still give the shoulder to the arm)
 TORSO_SURFACE_MARGIN = 0.02
+#: what lies farther than this off the torso's innermost shell (share of
+#: the perineum-to-neck length, about 2 cm: half the head's beside-arm
+#: ``SHELL_MARGIN``) stands off the torso, and next to a lower arm is that
+#: lower arm (``claim_resting_forearms``, within ``RESTING_FOREARM_REACH``
+#: metres, more than a hand's length)
+OFF_TORSO_MARGIN = 0.04
+RESTING_FOREARM_REACH = 0.15
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -590,6 +598,22 @@ def _locate_and_peel(
     # and below the underarms, whatever the branches and armholes added, the
     # torso's own surface is torso (over the shoulder it is the deltoid's)
     _release_torso_surface(work, labels, remaining, torso_surface, positions)
+    # and a forearm resting on the torso, cut short by all that, is what
+    # stands off the torso next to the lower arm
+    claim_resting_forearms(
+        work,
+        graph,
+        labels,
+        remaining,
+        ~_torso_surface(work, alive, positions, OFF_TORSO_MARGIN)
+        & _between_perineum_and_neck(work, alive, positions),
+        {
+            1: (work[hand_nodes["fp1"]], positions["fp2"], positions["fp3"]),
+            3: (work[hand_nodes["fp4"]], positions["fp5"], positions["fp6"]),
+        },
+        positions["fp13"] - positions["fp11"],
+        RESTING_FOREARM_REACH,
+    )
     waist_ring = np.empty(0, dtype=np.int64)
     flexion = _thigh_flexions(named, positions)
     if "fp12" in override:
@@ -648,20 +672,23 @@ def _locate_and_peel(
     )
 
 
-def _torso_surface(work, alive, positions):
-    """The torso's own surface between perineum and neck: (w,) bool.
-
-    The ``alive`` points at most ``TORSO_SURFACE_MARGIN`` of the
-    perineum-to-neck length outside the innermost point of their slab and
-    sector (``on_inner_shell``): an arm or hand resting on the torso lies
-    farther out.
-    """
+def _between_perineum_and_neck(work, alive, positions):
+    """The ``alive`` points between the perineum and the neck along their axis: (w,) bool."""
     axis = positions["fp13"] - positions["fp11"]
     along = (work - positions["fp11"]) @ axis / (axis @ axis)
-    between = alive & (along > 0.0) & (along < 1.0)
-    return on_inner_shell(
-        work, between, positions["fp11"], positions["fp13"], margin=TORSO_SURFACE_MARGIN
-    )
+    return alive & (along > 0.0) & (along < 1.0)
+
+
+def _torso_surface(work, alive, positions, margin=TORSO_SURFACE_MARGIN):
+    """The torso's own surface between perineum and neck: (w,) bool.
+
+    The ``alive`` points at most ``margin`` of the perineum-to-neck length
+    outside the innermost point of their slab and sector
+    (``on_inner_shell``): an arm or hand resting on the torso lies farther
+    out.
+    """
+    between = _between_perineum_and_neck(work, alive, positions)
+    return on_inner_shell(work, between, positions["fp11"], positions["fp13"], margin=margin)
 
 
 def _release_torso_surface(work, labels, remaining, torso_surface, positions):

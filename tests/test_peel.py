@@ -480,3 +480,42 @@ def test_the_armhole_cut_moves_nodes_both_ways_round_the_underarm_only():
     assert np.array_equal(labels[~zone], before[~zone])
     # both ways: torso taken over the shoulder, arm given back below it
     assert ((before == 0) & (labels == 2)).any() and ((before == 2) & (labels == 0)).any()
+
+
+def test_a_lower_arm_claims_what_stands_off_the_torso_next_to_its_forearm():
+    from pcseg.peel import claim_resting_forearms
+
+    # node 0 is the left lower arm (part 1), node 7 the right's (part 3),
+    # whose hand is raised above its underarm; the rest hang off them
+    points = np.array(
+        [
+            [0.30, 0.00, 0.95],  # 0: lower arm 1
+            [0.30, 0.02, 1.00],  # 1: off the torso, by the forearm: taken
+            [0.30, 0.03, 0.98],  # 2: the torso's own surface: stays
+            [0.30, 0.02, 1.20],  # 3: by the upper arm's bone: stays
+            [0.30, 0.04, 0.95],  # 4: off the torso, but far round: stays
+            [0.31, 0.00, 0.97],  # 5: already upper arm: stays
+            [-0.30, 0.02, 1.55],  # 6: by a forearm above its underarm: stays
+            [-0.30, 0.00, 1.55],  # 7: lower arm 3
+        ]
+    )
+    edges = [(0, 1, None), (0, 2, None), (0, 3, None), (0, 4, 0.3), (0, 5, None), (7, 6, None)]
+    rows, cols, lengths = [], [], []
+    for a, b, length in edges:
+        rows.append(a)
+        cols.append(b)
+        lengths.append(np.linalg.norm(points[a] - points[b]) if length is None else length)
+    graph = sparse.csr_matrix((lengths, (rows, cols)), shape=(8, 8))
+    graph = graph.maximum(graph.T)
+    labels = np.array([1, 0, 0, 0, 0, 2, 0, 3])
+    remaining = labels == 0
+    off_torso = np.array([True, True, False, True, True, True, True, True])
+    arms = {
+        1: (np.array([0.3, 0, 0.9]), np.array([0.3, 0, 1.1]), np.array([0.3, 0, 1.3])),
+        3: (np.array([-0.3, 0, 1.6]), np.array([-0.3, 0, 1.45]), np.array([-0.3, 0, 1.3])),
+    }
+    claim_resting_forearms(
+        points, graph, labels, remaining, off_torso, arms, np.array([0, 0, 1.0]), 0.15
+    )
+    assert labels.tolist() == [1, 1, 0, 0, 0, 2, 0, 3]
+    assert remaining.tolist() == [False, False, True, True, True, False, True, False]

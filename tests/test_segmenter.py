@@ -382,6 +382,35 @@ def test_a_walking_arm_leaves_the_torso_s_side_below_its_underarm():
     assert _share_labelled(case, fit, [9, 10], [2, 4]) < 0.155
 
 
+def test_heavy_forearms_resting_on_the_sides_stay_lower_arm():
+    # the peeling kept the forearm off the torso's surface and the hip under
+    # the hand, and stopped short: the right lower arm's IoU was 0.38
+    case, fit = _fit_generated(
+        "arms_down",
+        980776137,
+        units="mm",
+        up="y",
+        outliers=True,
+        n_cameras=8,
+        shape={"sex": "male", "girth": 1.386},
+    )
+    assert per_part_iou(fit.labels_, case.labels)[3] > 0.6
+
+
+def test_held_hands_in_front_of_the_belly_stay_lower_arm():
+    # the spilled arms' ellipses left a held hand to the lower torso: the
+    # left lower arm's IoU was 0.40
+    case, fit = _fit_generated(
+        "hands_joined",
+        1715950549,
+        floor=True,
+        outliers=True,
+        n_cameras=8,
+        shape={"sex": "male", "girth": 1.022},
+    )
+    assert per_part_iou(fit.labels_, case.labels)[1] > 0.5
+
+
 def test_crossed_arms_with_both_roots_on_the_chest_are_named_by_their_forearms():
     # both hands' rings spill onto the chest, so neither root gives an
     # underarm: the hands swap all the same, towards the usual underarms
