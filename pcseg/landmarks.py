@@ -135,6 +135,11 @@ HAND_REFINE_LIMIT = 0.15
 #: persists like a foot or the head; a squat's knee, far from the head
 #: too, is found at 3 of 8.
 HAND_TIERS = (0.75, 3.0 / 8.0, 0.0)
+#: a hand candidate lies on the way from the head to another one, and is no
+#: hand, when that one is more than ``beyond`` metres farther from the head
+#: and the path through it is at most ``slack`` longer (share) than the
+#: shortest: an elbow, or a wrist, on the way to the fingertips
+HAND_ON_THE_WAY = {"beyond": 0.1, "slack": 0.05}
 #: an underarm lower than this share of the perineum-to-neck axis is not at
 #: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
 MIN_UNDERARM_HEIGHT = 0.5
@@ -992,7 +997,8 @@ def choose_body_tips(
     - the hands are the two candidates farthest from the head (mutually
       apart, and at least two foot lengths from either foot), those found at
       the most diffusion times first (``HAND_TIERS``): a hand lies beyond
-      its own elbow from the head, whatever it rests on. Candidates nearly
+      its own elbow from the head, whatever it rests on, and a candidate
+      on the way from the head to a farther one is none. Candidates nearly
       as thick as the head (``max_hand_thickness``) are no hands while two
       others are left: the buttock of a squat, the crotch of a seated
       person.
@@ -1050,6 +1056,11 @@ def choose_body_tips(
     slim = [i for i in handy if thickness[i] < max_hand_thickness * thickness[head]]
     if len([i for i in slim if i != head]) >= 2:
         handy = slim
+    # a hand lies beyond its own elbow from the head: a candidate on the way
+    # to a farther one is no hand (while two others are left)
+    ends = [i for i in handy if not any(_on_the_way(from_head, pair, i, j) for j in handy)]
+    if len([i for i in ends if i != head]) >= 2:
+        handy = ends
     hands: list[int] = []
     for threshold in HAND_TIERS:
         pool = [i for i in handy if i != head and persistence[i] >= threshold and i not in hands]
@@ -1066,6 +1077,18 @@ def choose_body_tips(
     confidence = float(np.clip(min(margin / 0.3, gap / 0.2), 0.0, 1.0))
     roles = {"head": 0, "hands": (1, 2), "feet": (3, 4)}
     return roles, cand[chosen], d[chosen], confidence
+
+
+def _on_the_way(from_head: np.ndarray, pair: np.ndarray, i: int, j: int) -> bool:
+    """Whether candidate ``i`` lies on a shortest path from the head to candidate ``j``.
+
+    ``from_head`` (c,) and ``pair`` (c, c) are geodesic distances from the
+    head and between candidates (``HAND_ON_THE_WAY``).
+    """
+    return bool(
+        from_head[j] > from_head[i] + HAND_ON_THE_WAY["beyond"]
+        and from_head[i] + pair[i, j] <= from_head[j] * (1.0 + HAND_ON_THE_WAY["slack"])
+    )
 
 
 def head_over_feet(points: np.ndarray, head: int, feet: np.ndarray, up: np.ndarray) -> float:

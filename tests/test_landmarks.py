@@ -652,6 +652,22 @@ def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
     assert tips[roles["head"]] == head
 
 
+def test_an_elbow_on_the_way_to_its_hand_is_no_hand(t_pose):
+    # HKS found the right elbow at more diffusion times than the right hand
+    # (a hand resting on the thigh): the elbow lies on the way to the hand
+    # (the thickness rule is off: the stick arm's elbow is as thick as a band)
+    points, graph = t_pose
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    head, feet = near([0, 0, 1.8]), [near([-0.12, 0, 0]), near([0.12, 0, 0])]
+    hands, elbow = [near([-0.8, 0, 1.4]), near([0.8, 0, 1.4])], near([0.5, 0, 1.4])
+    candidates = np.array([head, *feet, *hands, elbow])
+    persistence = np.array([1.0, 1.0, 1.0, 0.75, 0.25, 0.5])
+    roles, tips, _, _ = choose_body_tips(
+        points, graph, candidates, persistence, UP, max_hand_thickness=np.inf
+    )
+    assert sorted(tips[list(roles["hands"])]) == sorted(hands)
+
+
 def test_crossed_forearms_run_to_their_own_elbow_s_side():
     points = _working_set(ARMS_CROSSED, 5)
     graph = geodesic_graph(points)
