@@ -600,13 +600,16 @@ def _locate_and_peel(
     _release_torso_surface(work, labels, remaining, torso_surface, positions)
     # and a forearm resting on the torso, cut short by all that, is what
     # stands off the torso next to the lower arm
+    between = _between_perineum_and_neck(work, alive, positions)
+    on_torso = on_inner_shell(
+        work, between, positions["fp11"], positions["fp13"], margin=OFF_TORSO_MARGIN
+    )
     claim_resting_forearms(
         work,
         graph,
         labels,
         remaining,
-        ~_torso_surface(work, alive, positions, OFF_TORSO_MARGIN)
-        & _between_perineum_and_neck(work, alive, positions),
+        between & ~on_torso,
         {
             1: (work[hand_nodes["fp1"]], positions["fp2"], positions["fp3"]),
             3: (work[hand_nodes["fp4"]], positions["fp5"], positions["fp6"]),
@@ -679,16 +682,18 @@ def _between_perineum_and_neck(work, alive, positions):
     return alive & (along > 0.0) & (along < 1.0)
 
 
-def _torso_surface(work, alive, positions, margin=TORSO_SURFACE_MARGIN):
+def _torso_surface(work, alive, positions):
     """The torso's own surface between perineum and neck: (w,) bool.
 
-    The ``alive`` points at most ``margin`` of the perineum-to-neck length
-    outside the innermost point of their slab and sector
-    (``on_inner_shell``): an arm or hand resting on the torso lies farther
-    out.
+    The ``alive`` points at most ``TORSO_SURFACE_MARGIN`` of the
+    perineum-to-neck length outside the innermost point of their slab and
+    sector (``on_inner_shell``): an arm or hand resting on the torso lies
+    farther out.
     """
     between = _between_perineum_and_neck(work, alive, positions)
-    return on_inner_shell(work, between, positions["fp11"], positions["fp13"], margin=margin)
+    return on_inner_shell(
+        work, between, positions["fp11"], positions["fp13"], margin=TORSO_SURFACE_MARGIN
+    )
 
 
 def _release_torso_surface(work, labels, remaining, torso_surface, positions):
