@@ -862,12 +862,11 @@ def on_inner_shell(
 ) -> np.ndarray:
     """Which of the ``mask`` points lie on the innermost shell round the torso axis.
 
-    The points are cut into slabs along the perineum-to-neck axis and into
-    ``n_sectors`` angular sectors round it; a point is on the shell when it
-    lies no more than ``margin`` farther from the axis than the innermost
-    masked point of its slab and sector. A forearm that the torso's rings
-    took in (a hand on the hip joins it to the torso) stands out past the
-    torso's own surface.
+    A point is on the shell when it lies no more than ``margin`` farther
+    from the axis than the innermost masked point of its slab and sector
+    (:func:`inner_shell_excess`). A forearm that the torso's rings took in
+    (a hand on the hip joins it to the torso) stands out past the torso's
+    own surface.
 
     Parameters
     ----------
@@ -885,12 +884,45 @@ def on_inner_shell(
         False outside ``mask``.
     """
     margin = SHELL_MARGIN if margin is None else margin
+    return inner_shell_excess(points, mask, perineum, neck, slab, n_sectors) <= margin
+
+
+def inner_shell_excess(
+    points: np.ndarray,
+    mask: np.ndarray,
+    perineum: np.ndarray,
+    neck: np.ndarray,
+    slab: float | None = None,
+    n_sectors: int = GIRTH_SECTORS,
+) -> np.ndarray:
+    """How far each ``mask`` point lies out past the innermost shell round the torso axis.
+
+    The points are cut into slabs along the perineum-to-neck axis and into
+    ``n_sectors`` angular sectors round it; a point's excess is its distance
+    from the axis less that of the innermost masked point of its slab and
+    sector.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    mask : (w,) bool
+        The points considered.
+    perineum, neck : (3,) float
+    slab : float, optional
+        Slab height, share of the perineum-to-neck length (``SHELL_SLAB``).
+    n_sectors : int
+
+    Returns
+    -------
+    excess : (w,) float
+        Shares of the perineum-to-neck length; ``inf`` outside ``mask``.
+    """
     slab = SHELL_SLAB if slab is None else slab
     axis = neck - perineum
     length = float(np.linalg.norm(axis))
     axis = axis / length
     index = np.flatnonzero(mask)
-    out = np.zeros(len(points), dtype=bool)
+    out = np.full(len(points), np.inf)
     if not len(index):
         return out
     offset = points[index] - perineum
@@ -903,7 +935,7 @@ def on_inner_shell(
     _, inverse = np.unique(cell, return_inverse=True)
     innermost = np.full(inverse.max() + 1, np.inf)
     np.minimum.at(innermost, inverse, radius)
-    out[index] = radius <= innermost[inverse] + margin * length
+    out[index] = (radius - innermost[inverse]) / length
     return out
 
 

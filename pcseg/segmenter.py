@@ -36,6 +36,7 @@ from .landmarks import (
     head_over_feet,
     held_hand_elbow,
     higher_underarm,
+    inner_shell_excess,
     kneecap_knee,
     limb_profile,
     mirror_misplaced_underarms,
@@ -118,7 +119,7 @@ USER_HELD_GAP = 0.1
 
 #: points this near the torso's innermost shell (share of the perineum-to-neck
 #: length, about 1 cm) are its own surface, which the arms' peeling does not
-#: take (``_torso_surface``; the armholes still give the shoulder to the arm)
+#: take (``_torso_shell_excess``; the armholes still give the shoulder to the arm)
 TORSO_SURFACE_MARGIN = 0.02
 #: what lies farther than this off the torso's innermost shell (share of
 #: the perineum-to-neck length, about 2 cm: half the head's beside-arm
@@ -527,7 +528,8 @@ def _locate_and_peel(
     confine = {part: ~beside for part in (1, 2, 3, 4)}
     # and no arm takes the torso's own surface it rests on (held hands in
     # front of the belly, an arm pressed to the side)
-    torso_surface = _torso_surface(work, alive, positions)
+    shell_excess = _torso_shell_excess(work, alive, positions)
+    torso_surface = shell_excess <= TORSO_SURFACE_MARGIN
     for part in (1, 2, 3, 4):
         confine[part] &= ~torso_surface
     # a spilled arm is peeled from its new elbow, without the spilled root's
@@ -600,16 +602,12 @@ def _locate_and_peel(
     _release_torso_surface(work, labels, remaining, torso_surface, positions)
     # and a forearm resting on the torso, cut short by all that, is what
     # stands off the torso next to the lower arm
-    between = _between_perineum_and_neck(work, alive, positions)
-    on_torso = on_inner_shell(
-        work, between, positions["fp11"], positions["fp13"], margin=OFF_TORSO_MARGIN
-    )
     claim_resting_forearms(
         work,
         graph,
         labels,
         remaining,
-        between & ~on_torso,
+        np.isfinite(shell_excess) & (shell_excess > OFF_TORSO_MARGIN),
         {
             1: (work[hand_nodes["fp1"]], positions["fp2"], positions["fp3"]),
             3: (work[hand_nodes["fp4"]], positions["fp5"], positions["fp6"]),
@@ -675,31 +673,24 @@ def _locate_and_peel(
     )
 
 
-def _between_perineum_and_neck(work, alive, positions):
-    """The ``alive`` points between the perineum and the neck along their axis: (w,) bool."""
+def _torso_shell_excess(work, alive, positions):
+    """How far the ``alive`` points between perineum and neck lie out past the torso's shell.
+
+    (w,) float (``inner_shell_excess``, shares of the perineum-to-neck
+    length; ``inf`` outside the band): the torso's own surface lies within
+    ``TORSO_SURFACE_MARGIN``; an arm or hand resting on the torso lies
+    farther out, and past ``OFF_TORSO_MARGIN`` it stands off the torso.
+    """
     axis = positions["fp13"] - positions["fp11"]
     along = (work - positions["fp11"]) @ axis / (axis @ axis)
-    return alive & (along > 0.0) & (along < 1.0)
-
-
-def _torso_surface(work, alive, positions):
-    """The torso's own surface between perineum and neck: (w,) bool.
-
-    The ``alive`` points at most ``TORSO_SURFACE_MARGIN`` of the
-    perineum-to-neck length outside the innermost point of their slab and
-    sector (``on_inner_shell``): an arm or hand resting on the torso lies
-    farther out.
-    """
-    between = _between_perineum_and_neck(work, alive, positions)
-    return on_inner_shell(
-        work, between, positions["fp11"], positions["fp13"], margin=TORSO_SURFACE_MARGIN
-    )
+    between = alive & (along > 0.0) & (along < 1.0)
+    return inner_shell_excess(work, between, positions["fp11"], positions["fp13"])
 
 
 def _release_torso_surface(work, labels, remaining, torso_surface, positions):
     """Give the torso's own surface below each underarm back from that side's arm, in place.
 
-    Nodes of ``torso_surface`` (:func:`_torso_surface`) labelled with an
+    Nodes of ``torso_surface`` (:func:`_torso_shell_excess`) labelled with an
     arm's part (1-2 for the arm of ``fp3``, 3-4 for that of ``fp6``) that
     lie below its underarm along the perineum-to-neck axis become
     unlabelled and ``remaining`` again.
