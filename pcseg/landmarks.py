@@ -870,13 +870,10 @@ def on_inner_shell(
 
     Parameters
     ----------
-    points : (w, 3) float
-    mask : (w,) bool
-        The points considered.
-    perineum, neck : (3,) float
-    margin, slab : float, optional
-        Shares of the perineum-to-neck length (``SHELL_MARGIN``, ``SHELL_SLAB``).
-    n_sectors : int
+    points, mask, perineum, neck, slab, n_sectors
+        As for :func:`inner_shell_excess`.
+    margin : float, optional
+        Share of the perineum-to-neck length (``SHELL_MARGIN``).
 
     Returns
     -------
