@@ -75,6 +75,7 @@ __all__ = [
     "distal_axis_point",
     "higher_underarm",
     "ring_underarm",
+    "underside_underarm",
     "elbow_at_reach",
     "FOREARM_SHARE",
     "TORSO_SHARE",
@@ -315,6 +316,102 @@ def higher_underarm(
     if (armpit - underarm) @ axis > 0 > (armpit - neck) @ axis:
         return armpit
     return underarm
+
+
+#: how far below the upper arm's underside, in arm radii, the line runs
+#: that meets the torso's wall under an arm held away from the body.
+UNDERSIDE_GAP = 0.8
+
+#: the upper arm's elevation (radians, elbow over root) within which its
+#: underside runs into the torso's side: lower, the arm hangs along the
+#: torso; higher, it is raised.
+UNDERSIDE_ELEVATION = (np.radians(-50.0), np.radians(20.0))
+
+#: where along the elbow-to-root line (0 at the elbow, 1 at the root
+#: ring's centre) the underside must meet the torso for the meeting to be
+#: the armpit, not a hip, thigh or chest the arm lies over.
+UNDERSIDE_ENTRY = (0.8, 1.3)
+
+#: radius round the armpit's corner, in arm radii, in which its crease is
+#: sought.
+UNDERSIDE_CREASE_REACH = 1.0
+
+
+def underside_underarm(
+    points: np.ndarray,
+    tree: cKDTree,
+    elbow: np.ndarray,
+    root: np.ndarray,
+    radius: float,
+    up: np.ndarray,
+    step: float = 0.005,
+) -> np.ndarray | None:
+    """The underarm where the upper arm's underside runs into the torso; (3,) float or None.
+
+    The underarm is the lowest point of the arm/torso boundary. Under an
+    arm held away from the body that is the armpit's corner, where the
+    arm's lowest line meets the torso's wall. A line ``UNDERSIDE_GAP`` arm
+    radii below the underside, from the elbow towards the root, runs in
+    the gap under the arm until it meets the wall. The corner lies at the
+    underside's height there, and the crease within
+    ``UNDERSIDE_CREASE_REACH`` radii of it where the surface has turned
+    halfway from the wall to the underside (normal halfway between the
+    two).
+
+    None when the arm is not held away: its elevation outside
+    ``UNDERSIDE_ELEVATION`` (hanging, raised), the line never clear of the
+    body before ``UNDERSIDE_ENTRY[0]`` (an arm resting on the body), or
+    meeting it outside ``UNDERSIDE_ENTRY`` (a hip, a thigh or the chest
+    under the arm).
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    tree : cKDTree
+        Of ``points``.
+    elbow, root : (3,) float
+        The elbow and the centre of the arm's root ring.
+    radius : float
+        The upper arm's radius, metres.
+    up : (3,) float
+        Unit.
+    step : float
+        Spacing of the line's samples, metres.
+
+    Returns
+    -------
+    underarm : (3,) float or None
+        A point of ``points``.
+    """
+    arm = root - elbow
+    length = float(np.linalg.norm(arm))
+    if length <= 0.0 or radius <= 0.0:
+        return None
+    along = arm / length
+    elevation = float(np.arcsin(np.clip(-(along @ up), -1.0, 1.0)))
+    if not UNDERSIDE_ELEVATION[0] <= elevation <= UNDERSIDE_ELEVATION[1]:
+        return None
+    down = -up + along * float(up @ along)
+    down /= np.linalg.norm(down)
+    t = np.arange(0.0, UNDERSIDE_ENTRY[1], step / length)
+    gap, _ = tree.query(elbow + t[:, None] * arm + (1.0 + UNDERSIDE_GAP) * radius * down)
+    clear = gap > 0.5 * UNDERSIDE_GAP * radius
+    if not clear[t < UNDERSIDE_ENTRY[0]].any():
+        return None
+    first_clear = int(np.argmax(clear))
+    met = np.flatnonzero(~clear[first_clear:])
+    if not len(met) or t[first_clear + met[0]] < UNDERSIDE_ENTRY[0]:
+        return None
+    corner = elbow + t[first_clear + met[0]] * arm + radius * down
+    halfway = down - along  # the wall faces back along the arm
+    halfway /= np.linalg.norm(halfway)
+    near = np.asarray(tree.query_ball_point(corner, UNDERSIDE_CREASE_REACH * radius), dtype=int)
+    near = near[(points[near] - elbow) @ down > 0.0]
+    if not len(near):
+        return points[int(tree.query(corner)[1])]
+    _, hood = tree.query(points[near], k=min(NORMAL_NEIGHBOURS, len(points)))
+    normals, _ = pca_normals(points[hood])
+    return points[near[np.argmax(np.abs(normals @ halfway))]]
 
 
 #: steps a tip climbs at most towards the far end of its protrusion

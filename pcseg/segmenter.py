@@ -45,6 +45,7 @@ from .landmarks import (
     perineum_node,
     refine_tips,
     ring_underarm,
+    underside_underarm,
     usual_underarms,
     waist_centre,
 )
@@ -128,6 +129,11 @@ TORSO_SURFACE_MARGIN = 0.02
 #: metres, more than a hand's length)
 OFF_TORSO_MARGIN = 0.04
 RESTING_FOREARM_REACH = 0.15
+#: an upper arm within 20 degrees of level (this sine) and within about 37
+#: degrees of the person's left-right axis (this cosine) is held out to the
+#: side, and keeps the root ring's underarm (``_held_out_sideways``)
+SIDEWAYS_LEVEL = float(np.sin(np.radians(20.0)))
+SIDEWAYS_SHARE = 0.8
 
 UP = np.array([0.0, 0.0, 1.0])
 
@@ -513,6 +519,24 @@ def _locate_and_peel(
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
         if tip_key in spilled_elbows:
             positions[joint_key] = spilled_elbows[tip_key]
+    # an arm held away from the body: its underarm is where its underside
+    # meets the torso (the root ring's lowest level point lies out along a
+    # slanting arm)
+    if not (crossed or held_elbows or diagnostics["usual_underarms"]):
+        for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5")):
+            prof = rooted[tip_key]
+            if (
+                under_key in override
+                or under_key in misplaced
+                or tip_key in spilled_elbows
+                or _held_out_sideways(positions[joint_key], prof.root_centre, left)
+            ):
+                continue
+            found = underside_underarm(
+                work, tree, positions[joint_key], prof.root_centre, prof.root_radius, UP
+            )
+            if found is not None:
+                positions[under_key] = found
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
     labels = np.full(len(work), BACKGROUND, dtype=np.int64)
@@ -841,6 +865,18 @@ def _thigh_flexions(named, positions):
         part: _angle(named[tip].root_centre - positions[knee], torso_axis)
         for part, tip, knee in ((6, "fp7", "fp8"), (8, "fp9", "fp10"))
     }
+
+
+def _held_out_sideways(elbow, root, left):
+    """Whether an upper arm (elbow to root ring centre) is held out level to the side.
+
+    Its armhole plane (:func:`pcseg.peel.cut_armhole`) parts the arm from the
+    torso best through the root ring's level point on the shoulder's top:
+    through the armpit's crease it takes the torso (T-pose -0.01 to -0.03
+    on the development sets).
+    """
+    arm = (root - elbow) / max(float(np.linalg.norm(root - elbow)), 1e-12)
+    return abs(float(arm @ UP)) < SIDEWAYS_LEVEL and abs(float(arm @ left)) > SIDEWAYS_SHARE
 
 
 def _held_by_user(left_hand, right_hand):

@@ -30,6 +30,7 @@ from pcseg.landmarks import (
     perineum_node,
     refine_tips,
     ring_underarm,
+    underside_underarm,
     usual_underarms,
     waist_centre,
 )
@@ -556,6 +557,52 @@ def test_a_lying_root_ring_s_underarm_is_its_lowest_point():
     offset = flat[ring] - np.array([0.0, 0, 1.0])
     score = flat[ring, 2] + np.linalg.norm(offset[:, :2], axis=1)
     assert node == ring[np.argmin(score)]
+
+
+def _torso_and_arm(elevation, extra=()):
+    """A torso capsule (radius 0.15 round the z axis) and an upper arm leaving it at z = 1.4.
+
+    The arm (radius 0.045) runs from (0.18, 0, 1.4) out along +x, tilted
+    down by ``elevation`` degrees. Returns the points, the arm's elbow and
+    root-ring centre, and the lowest point of the crease where the arm
+    meets the torso's side (x = 0.15, y = 0).
+    """
+    tilt = np.radians(elevation)
+    out = np.array([np.cos(tilt), 0.0, np.sin(tilt)])
+    shoulder = np.array([0.18, 0.0, 1.4])
+    segments = [((0, 0, 0.9), (0, 0, 1.5), 0.15), (shoulder, shoulder + 0.3 * out, 0.045)]
+    points = capsule_surface(40000, [*segments, *extra], seed=1)
+    # the crease's lowest point: on the torso's side, 0.045 from the arm's axis
+    z = np.linspace(1.0, 1.4, 4001)
+    side = np.column_stack([np.full_like(z, 0.15), np.zeros_like(z), z]) - shoulder
+    off_axis = np.linalg.norm(side - np.outer(side @ out, out), axis=1)
+    crease = np.array([0.15, 0.0, z[np.argmin(np.abs(off_axis - 0.045))]])
+    return points, shoulder + 0.25 * out, shoulder + 0.02 * out, crease
+
+
+@pytest.mark.parametrize("elevation", [-40.0, -15.0, 0.0])
+def test_an_arm_held_away_has_its_underarm_where_its_underside_meets_the_torso(elevation):
+    points, elbow, root, crease = _torso_and_arm(elevation)
+    underarm = underside_underarm(points, cKDTree(points), elbow, root, 0.045, UP)
+    assert underarm is not None
+    assert np.linalg.norm(underarm - crease) < 0.015
+
+
+def test_a_hanging_or_raised_arm_has_no_underside_underarm():
+    for elevation in (-70.0, 40.0):
+        points, elbow, root, _ = _torso_and_arm(elevation)
+        assert underside_underarm(points, cKDTree(points), elbow, root, 0.045, UP) is None
+
+
+def test_an_arm_lying_on_something_has_no_underside_underarm():
+    # a level arm resting on a block the whole way from the elbow to the torso
+    block = [((0.1, 0, 1.25), (0.5, 0, 1.25), 0.11)]
+    points, elbow, root, _ = _torso_and_arm(0.0, block)
+    assert underside_underarm(points, cKDTree(points), elbow, root, 0.045, UP) is None
+    # and one whose underside meets a hip below the elbow, not the armpit
+    hip = [((0.3, -0.1, 1.0), (0.3, 0.1, 1.0), 0.2)]
+    points, elbow, root, _ = _torso_and_arm(-40.0, hip)
+    assert underside_underarm(points, cKDTree(points), elbow, root, 0.045, UP) is None
 
 
 def _hands_on_hips_branches(hands_on_hips):

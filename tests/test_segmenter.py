@@ -76,6 +76,17 @@ def test_a_pose_beats_the_kmeans_baseline(a_pose, a_pose_fit):
     assert s.median_landmark_error < 0.05
 
 
+def test_a_slanting_arm_s_underarm_is_in_its_armpit(a_pose, a_pose_fit):
+    # the root ring's lowest level point lay 17 cm out along the left arm
+    # (on its underside) and the armhole plane through it gave the arm's
+    # top to the torso: left upper arm IoU 0.69
+    for key in ("fp3", "fp6"):
+        error = np.linalg.norm(a_pose_fit.landmarks_[key] - a_pose.landmarks[key])
+        assert error < 0.03 * a_pose.meta["stature_m"]
+    iou = per_part_iou(a_pose_fit.labels_, a_pose.labels)
+    assert min(iou[2], iou[4]) > 0.8
+
+
 def test_landmarks_are_all_there_in_input_coordinates(a_pose, a_pose_fit):
     assert list(a_pose_fit.landmarks_) == list(LANDMARK_KEYS)
     lo, hi = a_pose.points.min(axis=0), a_pose.points.max(axis=0)
