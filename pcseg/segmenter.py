@@ -131,7 +131,8 @@ OFF_TORSO_MARGIN = 0.04
 RESTING_FOREARM_REACH = 0.15
 #: an upper arm within 20 degrees of level (this sine) and within about 37
 #: degrees of the person's left-right axis (this cosine) is held out to the
-#: side, and keeps the root ring's underarm (``_held_out_sideways``)
+#: side, and its armhole is cut through the root ring's underarm
+#: (``_held_out_sideways``)
 SIDEWAYS_LEVEL = float(np.sin(np.radians(20.0)))
 SIDEWAYS_SHARE = 0.8
 
@@ -521,21 +522,23 @@ def _locate_and_peel(
             positions[joint_key] = spilled_elbows[tip_key]
     # an arm held away from the body: its underarm is where its underside
     # meets the torso (the root ring's lowest level point lies out along a
-    # slanting arm)
+    # slanting arm); an arm held out level to the side has its armhole cut
+    # through the root ring's point on the shoulder's top, and reports the
+    # underside's underarm when the parts are cut
+    reported: dict[str, np.ndarray] = {}
     if not (crossed or held_elbows or diagnostics["usual_underarms"]):
         for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5")):
             prof = rooted[tip_key]
-            if (
-                under_key in override
-                or under_key in misplaced
-                or tip_key in spilled_elbows
-                or _held_out_sideways(positions[joint_key], prof.root_centre, left)
-            ):
+            if under_key in override or under_key in misplaced or tip_key in spilled_elbows:
                 continue
             found = underside_underarm(
                 work, tree, positions[joint_key], prof.root_centre, prof.root_radius, UP
             )
-            if found is not None:
+            if found is None:
+                continue
+            if _held_out_sideways(positions[joint_key], prof.root_centre, left):
+                reported[under_key] = found
+            else:
                 positions[under_key] = found
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
@@ -689,6 +692,7 @@ def _locate_and_peel(
             rings["fp13"] = neck_ring
         split_head(graph, rings, np.array([head_top]), labels, remaining)
     labels = fill_unlabelled(work, labels)
+    positions.update(reported)
     diagnostics["head_top"] = work[head_top].tolist()
     return (
         labels,
@@ -872,8 +876,8 @@ def _held_out_sideways(elbow, root, left):
 
     Its armhole plane (:func:`pcseg.peel.cut_armhole`) parts the arm from the
     torso best through the root ring's level point on the shoulder's top:
-    through the armpit's crease it takes the torso (T-pose -0.01 to -0.03
-    on the development sets).
+    through the armpit's crease (``underside_underarm``) it takes the torso
+    (T-pose -0.01 to -0.03 per case on the development sets).
     """
     arm = (root - elbow) / max(float(np.linalg.norm(root - elbow)), 1e-12)
     return abs(float(arm @ UP)) < SIDEWAYS_LEVEL and abs(float(arm @ left)) > SIDEWAYS_SHARE

@@ -87,6 +87,16 @@ def test_a_slanting_arm_s_underarm_is_in_its_armpit(a_pose, a_pose_fit):
     assert min(iou[2], iou[4]) > 0.8
 
 
+def test_a_level_arm_s_underarm_is_reported_in_its_armpit():
+    # the root ring's level point is on the shoulder's top (8% of stature
+    # from the armpit); the armhole is still cut through it, but the
+    # underarm reported is the armpit's crease
+    case, fit = _fit_generated("t_pose", seed=2)
+    for key in ("fp3", "fp6"):
+        error = np.linalg.norm(fit.landmarks_[key] - case.landmarks[key])
+        assert error < 0.04 * case.meta["stature_m"]
+
+
 def test_landmarks_are_all_there_in_input_coordinates(a_pose, a_pose_fit):
     assert list(a_pose_fit.landmarks_) == list(LANDMARK_KEYS)
     lo, hi = a_pose.points.min(axis=0), a_pose.points.max(axis=0)
