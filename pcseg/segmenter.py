@@ -515,6 +515,7 @@ def _locate_and_peel(
         skip,
         forearm,
         None if crossed or held_elbows else left,
+        max(_thigh_flexions(named, positions).values()) < THIGH_TOP_MAX_FLEXION,
     )
     spilled_elbows.update(held_elbows)
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
@@ -944,7 +945,18 @@ def _arms_named_by_forearms(
 
 
 def _spilled_elbows(
-    work, graph, tree, named, positions, distances, arm_axes, named_left, skip, reach, left=None
+    work,
+    graph,
+    tree,
+    named,
+    positions,
+    distances,
+    arm_axes,
+    named_left,
+    skip,
+    reach,
+    left=None,
+    standing=True,
 ):
     """The elbows of the arms whose hand spilled its rings at a contact.
 
@@ -953,7 +965,11 @@ def _spilled_elbows(
     length, and its elbow (a bend or a share of too short a root distance)
     is wrong too. The head's arm branch, which no contact shortens, bends
     at the elbow or ends there; failing that, the hand's ring at the
-    forearm's length ``reach`` (metres, scaled by the torso) holds it.
+    forearm's length ``reach`` (metres, scaled by the torso) holds it, and
+    failing that, if ``standing`` (a straight arm whose hand rests on the
+    thigh: the ring lies on the hip), the point ``reach`` from the hand's
+    tip straight towards the underarm. Not on a bent thigh, where the
+    resting hand lies forward and the elbow is bent.
     Given ``left``, the person's left, an answer nearer the torso's
     midplane on its own side than ``MIN_ELBOW_OFFSET`` of the torso is
     no elbow (a heavy belly's ring, under arms resting on it): the next
@@ -977,9 +993,20 @@ def _spilled_elbows(
         elbow = elbow_on_branch(axis, along, reach)
         if elbow is None or not _beside_torso(elbow, positions, own_side):
             elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
+        if standing and (elbow is None or not _beside_torso(elbow, positions, own_side)):
+            elbow = _straight_arm_elbow(work[prof.tip], positions[under_key], reach)
         if elbow is not None and _beside_torso(elbow, positions, own_side):
             elbows[tip_key] = elbow
     return elbows
+
+
+def _straight_arm_elbow(tip, underarm, reach):
+    """The elbow of a straight arm: ``reach`` metres from the hand's tip towards the underarm."""
+    span = underarm - tip
+    length = float(np.linalg.norm(span))
+    if length <= reach:
+        return None
+    return tip + reach * span / length
 
 
 def _beside_torso(xyz, positions, own_side):

@@ -350,6 +350,19 @@ def test_a_squat_s_thighs_stay_no_arm_beside_the_belly():
     assert _share_labelled(case, fit, [5, 6, 7, 8], [1, 2, 3, 4]) < 0.05
 
 
+def test_a_straight_arm_s_hand_on_the_thigh_keeps_its_elbow_a_forearm_up():
+    # a slim arm hanging against the side: its hand's rings spill onto the
+    # thigh, no arm branch parts it from the torso, and the ring a forearm
+    # from the hand lies on the hip: the elbow stayed at the spilled root,
+    # 0.13 of stature down the forearm (right lower arm IoU 0.53)
+    case, fit = _fit_generated(
+        "arms_down", 1151049020, n_cameras=7, shape={"sex": "female", "girth": 0.763}
+    )
+    error = np.linalg.norm(fit.landmarks_["fp5"] - case.landmarks["fp5"])
+    assert error < 0.06 * case.meta["stature_m"]
+    assert per_part_iou(fit.labels_, case.labels)[3] > 0.7
+
+
 def test_held_hands_resting_on_a_heavy_belly_leave_it_to_the_torso():
     # the lower arms took 12.6% of the torso, most of it the belly under them
     case, fit = _fit_generated(
