@@ -20,7 +20,9 @@ metres with +z up (see :mod:`pcseg.prepare`):
    its elbow is then where the head's arm branch bends or ends
    (:func:`elbow_on_branch`), else on the ring one forearm's length from the
    hand (:func:`elbow_at_reach`), and a spilled underarm is its partner's
-   mirror image (:func:`mirror_misplaced_underarms`).
+   mirror image (:func:`mirror_misplaced_underarms`). Under an arm held
+   away from the body the underarm is where the arm's underside meets the
+   torso's wall (:func:`underside_underarm`).
 3. *Left and right.* Feet point forward: the toe tips lie in front of the
    ankles, which gives the facing direction, and the person's left is
    ``up x front``. A limb's side is the side of its root, not of its tip, so
