@@ -354,7 +354,8 @@ def underside_underarm(
     arm held away from the body that is the armpit's corner, where the
     arm's lowest line meets the torso's wall. A line ``UNDERSIDE_GAP`` arm
     radii below the underside, from the elbow towards the root, runs in
-    the gap under the arm until it meets the wall. The corner lies at the
+    the gap under the arm until it meets the wall (comes within half that
+    offset of a point, in steps of ``step``). The corner lies at the
     underside's height there, and the crease within
     ``UNDERSIDE_CREASE_REACH`` radii of it where the surface has turned
     halfway from the wall to the underside (normal halfway between the
