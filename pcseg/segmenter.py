@@ -82,13 +82,15 @@ LEG_ROOT_REACH = 0.8
 #: thighs do not shorten the way from the foot to the head)
 LEG_HEAD_SHARE = 0.46
 #: toes-to-knee share of the toes-to-crown geodesic distance, for a straight
-#: leg: 0.329 (sd 0.012) over 180 straight legs of two development sets
-#: (seeds 101, 17171), where Drillis & Contini's foot-to-ankle 0.12 plus
-#: shank 0.246 of stature over the measured toes-to-crown 1.13 statures give
-#: 0.324. Nearer than the share of the toes-to-root distance (mean error
-#: 0.0073 of stature against 0.0095): the root moves with the contacts
-#: round the thighs, the crown does not.
-KNEE_HEAD_SHARE = 0.33
+#: leg: 0.327 (median 0.3266, mean 0.3276, sd 0.0067) over 160 straight
+#: standing legs of two development sets (seeds 101, 17171; the ring centre
+#: nearest the true knee), re-measured in session 17 (0.329 in session 14,
+#: with the tips found then), where Drillis & Contini's foot-to-ankle 0.12
+#: plus shank 0.246 of stature over the measured toes-to-crown 1.13 statures
+#: give 0.324. Nearer than the share of the toes-to-root distance (mean
+#: error 0.0073 of stature against 0.0095): the root moves with the
+#: contacts round the thighs, the crown does not.
+KNEE_HEAD_SHARE = 0.327
 #: limb radii between a hand's root-ring centre and its underarm beyond which
 #: the hand's rings spilled at a contact (a free arm's root is beside it)
 SPILLED_ROOT_OFFSET = 3.0

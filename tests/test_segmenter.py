@@ -287,6 +287,14 @@ def test_a_straight_knee_lies_a_share_of_the_way_from_the_toes_to_the_crown():
     assert _straight_knee_distance(2.0) == pytest.approx(KNEE_HEAD_SHARE * 2.0)
 
 
+def test_a_straight_knee_s_share_is_the_one_measured_on_standing_legs():
+    # at the old share (0.33, measured with earlier tips) this crossed-arms
+    # case's right knee sat 0.016 of stature high
+    case, fit = _fit_generated("arms_crossed", seed=3)
+    error = np.linalg.norm(fit.landmarks_["fp10"] - case.landmarks["fp10"])
+    assert error < 0.01 * case.meta["stature_m"]
+
+
 def test_a_squat_s_folded_thighs_are_no_hips_for_the_waist():
     # thighs folded up beside the belly, counted in the girths, took this
     # waist 0.19 of the perineum-to-neck axis low
