@@ -880,7 +880,7 @@ def _held_out_sideways(elbow, root, left):
     Its armhole plane (:func:`pcseg.peel.cut_armhole`) parts the arm from the
     torso best through the root ring's level point on the shoulder's top:
     through the armpit's crease (``underside_underarm``) it takes the torso
-    (T-pose -0.01 to -0.03 per case on the development sets).
+    (T-pose cases -0.006 to -0.028 on three development sets, one +0.009).
     """
     arm = (root - elbow) / max(float(np.linalg.norm(root - elbow)), 1e-12)
     return abs(float(arm @ UP)) < SIDEWAYS_LEVEL and abs(float(arm @ left)) > SIDEWAYS_SHARE
