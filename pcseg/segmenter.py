@@ -503,6 +503,9 @@ def _locate_and_peel(
         for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5"))
         if joint_key in override or under_key in misplaced
     }
+    # how far each thigh bends from the torso's axis (standing, sitting,
+    # squatting: the elbows below, the waist and the thighs' tops)
+    flexion = _thigh_flexions(named, positions)
     # (crossed arms swap their named sides, and held hands share one tip:
     # no side test for their elbows)
     spilled_elbows = _spilled_elbows(
@@ -517,7 +520,7 @@ def _locate_and_peel(
         skip,
         forearm,
         None if crossed or held_elbows else left,
-        max(_thigh_flexions(named, positions).values()) < THIGH_TOP_MAX_FLEXION,
+        max(flexion.values()) < THIGH_TOP_MAX_FLEXION,
     )
     spilled_elbows.update(held_elbows)
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
@@ -646,7 +649,6 @@ def _locate_and_peel(
         RESTING_FOREARM_REACH,
     )
     waist_ring = np.empty(0, dtype=np.int64)
-    flexion = _thigh_flexions(named, positions)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]
     else:
