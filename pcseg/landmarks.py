@@ -179,6 +179,11 @@ ROOT_RADIUS_SPAN = 0.10
 RELAPSE = 0.7
 #: metres of foot-to-foot geodesic length over the shortest that the crotch may lie at.
 PERINEUM_SLACK = 0.2
+#: least share of the crown-to-toes geodesic distance between the crown and the
+#: crotch (measured 0.50-0.75 over 132 development scans, every posture): thighs
+#: pressed together put both legs' root rings off the midline, and the
+#: equidistant points between them can lie up at the neck.
+PERINEUM_HEAD_SHARE = 0.4
 #: limb radii past the spreading onset where the part ends (its bound ring).
 BOUND_EXTEND = {"arm": -1.0, "leg": 0.7}
 
@@ -780,13 +785,16 @@ def perineum_node(
     up: np.ndarray,
     tolerance: float = 0.03,
     hips: tuple | None = None,
+    d_head: np.ndarray | None = None,
 ) -> int:
     """The crotch: where the two feet's wavefronts meet, at its lowest.
 
     Among the torso points equally far from both feet, those on a nearly
     shortest foot-to-foot path (within ``PERINEUM_SLACK`` of it) are the
     crotch's; the lowest of them is the perineum. The lowest equidistant
-    point alone can be a hand hanging between the legs.
+    point alone can be a hand hanging between the legs. With the crown's
+    distances, points nearer the crown than ``PERINEUM_HEAD_SHARE`` of the
+    toes' distance from it are no crotch.
 
     Parameters
     ----------
@@ -800,6 +808,8 @@ def perineum_node(
         Metres of |d_left - d_right| still counted as equidistant.
     hips : tuple of two (3,) float, optional
         Centres of the two legs' root rings; the perineum lies between them.
+    d_head : (w,) float, optional
+        Geodesic distances from the top of the head.
 
     Returns
     -------
@@ -807,6 +817,13 @@ def perineum_node(
     """
     finite = np.isfinite(d_left) & np.isfinite(d_right)
     torso = finite & (d_left >= 0.9 * root_left) & (d_right >= 0.9 * root_right)
+    if d_head is not None:  # not up at the neck
+        toes = 0.5 * (
+            d_head[np.argmin(np.where(finite, d_left, np.inf))]
+            + d_head[np.argmin(np.where(finite, d_right, np.inf))]
+        )
+        if np.isfinite(toes):
+            torso &= d_head >= PERINEUM_HEAD_SHARE * toes
     if hips is not None:  # between the legs, not out at the side (a hand by the hip)
         left_hip, right_hip = hips
         across = left_hip - right_hip

@@ -391,6 +391,7 @@ def _locate_and_peel(
         legs[1].root_distance,
         UP,
         hips=(legs[0].root_centre, legs[1].root_centre),
+        d_head=distances[head_top],
     )
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])

@@ -165,6 +165,22 @@ def test_the_crotch_is_where_the_feet_meet_not_a_lower_hand():
     assert np.linalg.norm(points[node] - np.array([0.0, 0.0, 0.8])) < 0.06, points[node]
 
 
+def test_the_crotch_is_never_up_at_the_neck():
+    # root rings that wrap both pressed thighs put the "hips" 2 cm apart off
+    # the midline; between them the only points equally far from both feet
+    # are at the neck, nearer the crown than any crotch
+    points = np.array(
+        [[-0.1, 0, 0], [0.1, 0, 0], [0, 0, 0.8], [0.05, 0, 1.0], [0.05, 0, 1.5], [0, 0, 1.7]]
+    )
+    d_left = np.array([0.0, 0.3, 0.9, 1.0, 1.5, 1.7])
+    d_right = np.array([0.3, 0.0, 0.9, 1.1, 1.5, 1.7])
+    d_head = np.array([1.8, 1.8, 0.9, 0.7, 0.15, 0.0])
+    hips = (np.array([0.04, 0, 0.7]), np.array([0.06, 0, 0.7]))
+    assert perineum_node(points, d_left, d_right, 0.6, 0.6, UP, hips=hips) == 4
+    node = perineum_node(points, d_left, d_right, 0.6, 0.6, UP, hips=hips, d_head=d_head)
+    assert points[node][2] < 1.2
+
+
 def _squatting_leg(side):
     """Thigh forward and down to a knee at 50 cm, shin down to the ankle, foot forward."""
     x = side * 0.1

@@ -254,6 +254,18 @@ def test_legs_with_thighs_pressed_together_are_named_by_their_knees():
     assert fit.landmarks_["fp8"][0] > 0.0 > fit.landmarks_["fp10"][0]
 
 
+def test_heavy_thighs_pressed_together_keep_the_crotch_below_the_waist():
+    # both legs' root rings wrap the two thighs, off the midline: the points
+    # equidistant from the feet between those "hips" ran up to the neck, and
+    # the torso and legs took the wrong parts (accuracy 0.40)
+    case, fit = _fit_generated(
+        "arms_forward", 1854581558, units="mm", n_cameras=4, shape={"sex": "female", "girth": 1.318}
+    )
+    up = np.asarray(case.meta["up_vector"], float)
+    assert fit.landmarks_["fp11"] @ up < case.landmarks["fp12"] @ up
+    assert np.mean(fit.labels_ == case.labels) > 0.7
+
+
 def test_a_straight_leg_s_swerving_rings_near_the_crotch_are_no_knee():
     # the right leg's ring centres turn by 31 degrees high on the thigh: read
     # as a bend, that knee sat 0.11 of stature up the thigh
