@@ -179,6 +179,9 @@ ROOT_RADIUS_SPAN = 0.10
 RELAPSE = 0.7
 #: metres of foot-to-foot geodesic length over the shortest that the crotch may lie at.
 PERINEUM_SLACK = 0.2
+#: share of the diffusion times at which the head is found, when a raised
+#: hand rises above it.
+HEAD_PERSISTENCE = 0.75
 #: least share of the crown-to-toes geodesic distance between the crown and the
 #: crotch (measured 0.50-0.75 over 132 development scans, every posture): thighs
 #: pressed together put both legs' root rings off the midline, and the
@@ -1139,7 +1142,10 @@ def choose_body_tips(
 
     - the feet are the two lowest candidates (mutually apart);
     - the head is the highest candidate found at half the diffusion times or
-      more, unless a much thinner one rises above it (a raised hand);
+      more, unless a much thinner one rises above it (a raised hand): then
+      it is the thickest of those found at ``HEAD_PERSISTENCE`` of the
+      times or more (a heavy body's seat, found at fewer, can be thicker
+      than the head);
     - the hands are the two candidates farthest from the head (mutually
       apart, and at least two foot lengths from either foot), those found at
       the most diffusion times first (``HAND_TIERS``): a hand lies beyond
@@ -1193,8 +1199,12 @@ def choose_body_tips(
         raise ValueError("fewer than five separate tips among the candidates")
     thickness = tip_thickness(points, d)
     thick = thickness[strong]
+    # a raised hand rises above the head and is much thinner; the head is
+    # then the thickest of those found at most diffusion times (a heavy
+    # body's seat, found at fewer, can be thicker than the head)
     highest = int(np.argmax(height[strong]))
-    thickest = int(np.argmax(thick))
+    lasting = persistence[strong] >= HEAD_PERSISTENCE
+    thickest = int(np.argmax(np.where(lasting, thick, -np.inf) if lasting.any() else thick))
     head = strong[thickest] if thick[highest] < 0.6 * thick[thickest] else strong[highest]
     from_head = np.where(np.isfinite(pair[head]), pair[head], -1.0)
     # a bulge of the body (buttock, crotch, shoulder) is as thick as the

@@ -715,6 +715,23 @@ def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
     assert tips[roles["head"]] == head
 
 
+def test_a_raised_hand_above_the_head_leaves_it_the_head_not_a_thicker_seat():
+    # a heavy body with its left arm raised: the hand is the highest
+    # candidate and slim, and the seat of the torso is thicker than the
+    # head; the seat was named the head, and the head a hand
+    raised = SEGMENTS[:6] + [((0.18, 0, 1.4), (0.35, 0, 2.05), 0.045)]
+    points = _working_set(raised + [((0, 0, 0.95), (0, -0.25, 0.9), 0.13)], 4)
+    graph = geodesic_graph(points)
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    head, feet = near([0, 0, 1.8]), [near([-0.12, 0, 0]), near([0.12, 0, 0])]
+    hands, seat = [near([-0.8, 0, 1.4]), near([0.36, 0, 2.1])], near([0, -0.4, 0.9])
+    candidates = np.array([head, *feet, *hands, seat])
+    persistence = np.array([1.0, 1.0, 1.0, 1.0, 1.0, 0.5])
+    roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
+    assert tips[roles["head"]] == head
+    assert sorted(tips[list(roles["hands"])]) == sorted(hands)
+
+
 def test_an_elbow_on_the_way_to_its_hand_is_no_hand(t_pose):
     # HKS found the right elbow at more diffusion times than the right hand
     # (a hand resting on the thigh): the elbow lies on the way to the hand
