@@ -138,6 +138,10 @@ HAND_REFINE_LIMIT = 0.15
 #: persists like a foot or the head; a squat's knee, far from the head
 #: too, is found at 3 of 8.
 HAND_TIERS = (0.75, 3.0 / 8.0, 0.0)
+#: with a raised hand above it, the head is the thickest candidate found at
+#: this share of the diffusion times or more (it persists like a free hand,
+#: above); a heavy body's seat, found at 4 of 8, can be thicker.
+HEAD_PERSISTENCE = 0.75
 #: a hand candidate lies on the way from the head to another one, and is no
 #: hand, when that one is more than ``beyond`` metres farther from the head
 #: and the path through it is at most ``slack`` longer (share) than the
@@ -179,9 +183,6 @@ ROOT_RADIUS_SPAN = 0.10
 RELAPSE = 0.7
 #: metres of foot-to-foot geodesic length over the shortest that the crotch may lie at.
 PERINEUM_SLACK = 0.2
-#: share of the diffusion times at which the head is found, when a raised
-#: hand rises above it.
-HEAD_PERSISTENCE = 0.75
 #: least share of the crown-to-toes geodesic distance between the crown and the
 #: crotch (measured 0.50-0.75 over 132 development scans, every posture): thighs
 #: pressed together put both legs' root rings off the midline, and the
