@@ -148,6 +148,12 @@ HEAD_PERSISTENCE = 0.75
 #: and the path through it is at most ``slack`` longer (share) than the
 #: shortest: an elbow, or a wrist, on the way to the fingertips
 HAND_ON_THE_WAY = {"beyond": 0.1, "slack": 0.05}
+#: a hand lies beyond its own elbow, at least this share of the head's
+#: geodesic distance to the feet away from the head: the HKS candidates on
+#: the true hands of 374 development scans lie at 0.376 or more (crossed
+#: arms, the hands against the upper arms), the shoulders once taken for
+#: the hands of seated bodies at 0.26-0.32.
+HAND_MIN_REACH = 1.0 / 3.0
 #: an underarm lower than this share of the perineum-to-neck axis is not at
 #: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
 MIN_UNDERARM_HEIGHT = 0.5
@@ -1151,8 +1157,10 @@ def choose_body_tips(
     - the hands are the two candidates farthest from the head (mutually
       apart, and at least two foot lengths from either foot), those found at
       the most diffusion times first (``HAND_TIERS``): a hand lies beyond
-      its own elbow from the head, whatever it rests on, and a candidate
-      on the way from the head to a farther one is none. Candidates nearly
+      its own elbow from the head, whatever it rests on, so a candidate
+      within ``HAND_MIN_REACH`` of the way from the head to the feet (a
+      shoulder) is none, nor one on the way from the head to a farther
+      one. Candidates nearly
       as thick as the head (``max_hand_thickness``) are no hands while two
       others are left: the buttock of a squat, the crotch of a seated
       person.
@@ -1209,6 +1217,11 @@ def choose_body_tips(
     thickest = int(np.argmax(np.where(lasting, thick, -np.inf) if lasting.any() else thick))
     head = strong[thickest] if thick[highest] < 0.6 * thick[thickest] else strong[highest]
     from_head = np.where(np.isfinite(pair[head]), pair[head], -1.0)
+    # a hand lies beyond its elbow: a candidate nearer the head is a
+    # shoulder or the chest (while two hands apart are left)
+    far = [i for i in handy if from_head[i] >= HAND_MIN_REACH * np.mean(from_head[feet])]
+    if any(apart(i, [j, head]) and apart(j, [head]) for i in far for j in far if i != j):
+        handy = far
     # a bulge of the body (buttock, crotch, shoulder) is as thick as the
     # head; a hand is thinner, even pressed on the hip
     slim = [i for i in handy if thickness[i] < max_hand_thickness * thickness[head]]

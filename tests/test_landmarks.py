@@ -732,6 +732,26 @@ def test_a_raised_hand_above_the_head_leaves_it_the_head_not_a_thicker_seat():
     assert sorted(tips[list(roles["hands"])]) == sorted(hands)
 
 
+def test_a_shoulder_near_the_head_is_no_hand(t_pose):
+    # a seated person's hand resting on the thigh, found at 2 of 8 diffusion
+    # times, lost to the shoulder, found at 3; a heavy body's shoulder can
+    # measure nearly as thick as the head (the thickness rule is off here),
+    # and the front of the shoulder is off the way from the head to the hand
+    points, graph = t_pose
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    head, feet = near([0, 0, 1.8]), [near([-0.12, 0, 0]), near([0.12, 0, 0])]
+    hands, shoulder = [near([-0.8, 0, 1.4]), near([0.8, 0, 1.4])], near([0.075, -0.13, 1.45])
+    candidates = np.array([head, *feet, *hands, shoulder])
+    persistence = np.array([1.0, 1.0, 1.0, 1.0, 0.25, 0.375])
+    roles, tips, d, _ = choose_body_tips(
+        points, graph, candidates, persistence, UP, max_hand_thickness=np.inf
+    )
+    assert sorted(tips[list(roles["hands"])]) == sorted(hands)
+    # the shoulder is within a third of the way from the head to the feet
+    to_feet = np.mean(d[roles["head"]][feet])
+    assert d[roles["head"]][shoulder] < to_feet / 3 < d[roles["head"]][hands].min()
+
+
 def test_an_elbow_on_the_way_to_its_hand_is_no_hand(t_pose):
     # HKS found the right elbow at more diffusion times than the right hand
     # (a hand resting on the thigh): the elbow lies on the way to the hand
