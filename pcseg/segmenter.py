@@ -1055,11 +1055,13 @@ def _spilled_confinement(graph, hands, rings, spilled_elbows):
     return inside
 
 
-def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
+def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=True):
     """``choose_body_tips`` on the live candidates, with the far points if HKS missed a tip.
 
-    Returns its (roles, tips (5,), distances (5, w), confidence).
+    Returns its (roles, tips (5,), distances (5, w), confidence); ``warn``
+    logs the fallbacks taken (they are in ``diagnostics`` either way).
     """
+    warning = log.warning if warn else log.debug
     pool, persistence = _live_candidates(candidates, persistence, alive)
     try:
         roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
@@ -1072,7 +1074,7 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
     except ValueError as reason:  # HKS missed a tip: add geodesic far points to the pool
         extra = _geodesic_far_points(graph, alive, 8)
         diagnostics["extremity_fallback"] = str(reason)
-        log.warning("HKS candidates: %s; adding geodesic far points", reason)
+        warning("HKS candidates: %s; adding geodesic far points", reason)
         try:
             roles, tips, tip_d, role_conf = choose_body_tips(
                 work,
@@ -1085,7 +1087,7 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics):
             # two slim candidates can be one hand (fingertips and wrist)
             # while the other hand has none: then it is the thickness rule
             # that fails, and HKS's own candidates are taken without it
-            log.warning("no two slim hands among the far points either; any thickness will do")
+            warning("no two slim hands among the far points either; any thickness will do")
             diagnostics["extremity_fallback"] += "; hands of any thickness"
             try:
                 roles, tips, tip_d, role_conf = choose_body_tips(
@@ -1112,13 +1114,14 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     up_axis : str
         An input axis, as ``PreparedScan.up_axis``.
     """
-    pool, persistence = _live_candidates(candidates, persistence, alive)
 
     def uprightness(axis):
         work = prepared.working_points @ prepared.rotation @ up_rotation(axis).T
-        try:
-            roles, tips, _, _ = choose_body_tips(work, graph, pool, persistence, UP)
-        except ValueError:
+        try:  # the tips as the segmentation would choose them, fallbacks and all
+            roles, tips, _, _ = _choose_tips(
+                work, graph, alive, candidates, persistence, {}, warn=False
+            )
+        except InputError:
             return -1.0
         return head_over_feet(work, tips[roles["head"]], tips[list(roles["feet"])], UP)
 

@@ -266,6 +266,19 @@ def test_heavy_thighs_pressed_together_keep_the_crotch_below_the_waist():
     assert np.mean(fit.labels_ == case.labels) > 0.7
 
 
+def test_a_seated_body_keeps_its_true_up_axis_when_hks_misses_a_tip():
+    # with Z up, HKS's own candidates held four separate tips: the up-axis
+    # test took that for "no head over the feet" and turned the body on
+    # its back (Y up), where the wrong tips it found passed (accuracy 0.14);
+    # the segmentation's own fallback (the far points) finds the head over
+    # the feet with Z up
+    case, fit = _fit_generated(
+        "sitting", 212973803, units="m", n_cameras=8, shape={"sex": "female", "girth": 1.316}
+    )
+    assert fit.prepared_.up_axis == "z"
+    assert np.mean(fit.labels_ == case.labels) > 0.7
+
+
 def test_a_straight_leg_s_swerving_rings_near_the_crotch_are_no_knee():
     # the right leg's ring centres turn by 31 degrees high on the thigh: read
     # as a bend, that knee sat 0.11 of stature up the thigh
