@@ -133,19 +133,23 @@ def run_cli(capfd):
 
     Output is captured at the file-descriptor level (so C++ messages from
     Open3D count too), and the root logger that ``main`` configures is put
-    back afterwards so later tests do not log into a closed stream.
+    back afterwards (with the levels of pcseg's own loggers) so later tests
+    do not log into a closed stream.
     """
-    from pcseg.cli.main import main
+    from pcseg.cli.main import OWN_LOGGERS, main
 
     def run(argv: list[str]) -> tuple[int, str, str]:
         root = logging.getLogger()
         handlers, level = root.handlers[:], root.level
+        own = {name: logging.getLogger(name).level for name in OWN_LOGGERS}
         capfd.readouterr()
         try:
             code = main([str(a) for a in argv])
         finally:
             root.handlers[:] = handlers
             root.setLevel(level)
+            for name, own_level in own.items():
+                logging.getLogger(name).setLevel(own_level)
         out, err = capfd.readouterr()
         return code, out, err
 

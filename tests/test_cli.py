@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import logging
 import subprocess
 import sys
 from pathlib import Path
@@ -13,7 +14,7 @@ from plyfile import PlyData, PlyElement
 
 import pcseg
 from pcseg import io
-from pcseg.cli.main import SUBCOMMANDS, main
+from pcseg.cli.main import OWN_LOGGERS, SUBCOMMANDS, _configure_logging, main
 from pcseg.errors import ReadError
 
 
@@ -65,6 +66,25 @@ def test_log_options_before_or_after_the_subcommand(argv, tmp_path, body_points,
     assert code == 0 and "dropping 4 of 600" in err  # the warning shows by default
     code, out, err = run_cli([str(path) if a == "F" else a for a in argv])
     assert code == 0 and err == "" and "points        600" in out
+
+
+def test_verbose_shows_the_toolkit_s_debug_lines_not_the_libraries():
+    """``-v`` used to put matplotlib's font search, line by line, in the log."""
+    root = logging.getLogger()
+    handlers, level = root.handlers[:], root.level
+    own = {name: logging.getLogger(name).level for name in OWN_LOGGERS}
+    try:
+        _configure_logging(verbose=1, quiet=0)
+        assert logging.getLogger("pcseg.segmenter").isEnabledFor(logging.DEBUG)
+        assert logging.getLogger("data_synth.case").isEnabledFor(logging.DEBUG)
+        assert not logging.getLogger("matplotlib.font_manager").isEnabledFor(logging.INFO)
+        _configure_logging(verbose=0, quiet=2)
+        assert not logging.getLogger("pcseg.segmenter").isEnabledFor(logging.WARNING)
+    finally:
+        root.handlers[:] = handlers
+        root.setLevel(level)
+        for name, own_level in own.items():
+            logging.getLogger(name).setLevel(own_level)
 
 
 # --------------------------------------------------------------------------- named bad inputs

@@ -64,14 +64,21 @@ def _add_common(parser: argparse.ArgumentParser, default) -> None:
     )
 
 
+#: the loggers that ``-v`` and ``-q`` move; the libraries underneath (Open3D,
+#: matplotlib's font search) stay at warnings
+OWN_LOGGERS = ("pcseg", "data_synth", "viewer")
+
+
 def _configure_logging(verbose: int, quiet: int) -> None:
-    level = logging.INFO - 10 * verbose + 10 * quiet
+    level = max(logging.DEBUG, min(logging.INFO - 10 * verbose + 10 * quiet, logging.CRITICAL))
     logging.basicConfig(
-        level=max(logging.DEBUG, min(level, logging.CRITICAL)),
+        level=max(level, logging.WARNING),
         format="pcseg: %(levelname)s: %(message)s",
         stream=sys.stderr,
         force=True,
     )
+    for name in OWN_LOGGERS:
+        logging.getLogger(name).setLevel(level)
 
 
 def main(argv: list[str] | None = None) -> int:
