@@ -1160,10 +1160,9 @@ def choose_body_tips(
       its own elbow from the head, whatever it rests on, so a candidate
       within ``HAND_MIN_REACH`` of the way from the head to the feet (a
       shoulder) is none, nor one on the way from the head to a farther
-      one. Candidates nearly
-      as thick as the head (``max_hand_thickness``) are no hands while two
-      others are left: the buttock of a squat, the crotch of a seated
-      person.
+      one. Candidates nearly as thick as the head (``max_hand_thickness``)
+      are no hands while two others are left: the buttock of a squat, the
+      crotch of a seated person.
 
     Parameters
     ----------

@@ -1105,9 +1105,10 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
 
     A crouching body can be deeper than it is tall, and its longest extent
     is then no guide. HKS and geodesics do not depend on the frame, so the
-    tips are chosen again with each other axis as up, and the axis kept
-    under which the head is most nearly above the feet (``head_over_feet``),
-    if that is at least ``UPRIGHT``; otherwise the guess stands.
+    tips are chosen again (as ``_choose_tips`` chooses them, with its
+    fallbacks) with each other axis as up, and the axis kept under which
+    the head is most nearly above the feet (``head_over_feet``), if that
+    is at least ``UPRIGHT``; otherwise the guess stands.
 
     Returns
     -------
