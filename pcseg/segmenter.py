@@ -500,9 +500,13 @@ def _locate_and_peel(
     # elbow is sought again; without an underarm to aim at (both spilled),
     # the arm keeps its first landmarks and bound ring
     skip = {
-        tip_key
-        for tip_key, under_key, joint_key in (("fp1", "fp3", "fp2"), ("fp4", "fp6", "fp5"))
-        if joint_key in override or under_key in misplaced
+        tip_key for tip_key, under_key in (("fp1", "fp3"), ("fp4", "fp6")) if under_key in misplaced
+    }
+    # (a user's elbow on a spilled arm is its elbow, kept to its ellipse)
+    given = {
+        tip_key: override[joint_key]
+        for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5"))
+        if joint_key in override
     }
     # how far each thigh bends from the torso's axis (standing, sitting,
     # squatting: the elbows below, the waist and the thighs' tops)
@@ -519,6 +523,7 @@ def _locate_and_peel(
         arm_axes,
         named_left,
         skip,
+        given,
         forearm,
         None if crossed or held_elbows else left,
         max(flexion.values()) < THIGH_TOP_MAX_FLEXION,
@@ -557,7 +562,7 @@ def _locate_and_peel(
     bounds = {
         part: roots[tip].bound_ring
         for part, tip in ((2, "fp1"), (4, "fp4"), (6, "fp7"), (8, "fp9"))
-        if len(roots[tip].bound_ring) and not {"fp3", "fp6", "fp11"} & set(override)
+        if len(roots[tip].bound_ring)
     }
     confine = {part: ~beside for part in (1, 2, 3, 4)}
     # and no arm takes the torso's own surface it rests on (held hands in
@@ -671,8 +676,7 @@ def _locate_and_peel(
     # the thighs' tops, along the groin crease and the gluteal fold, where
     # the hip is straight: bent (sitting, squatting), the foot's rings
     # already reach the fold, and the plane would take the buttock and belly
-    if "fp11" not in override:
-        _cut_thigh_tops(work, labels, remaining, alive, named, positions, flexion, front, left)
+    _cut_thigh_tops(work, labels, remaining, alive, named, positions, flexion, front, left)
     rings["fp12"] = _anchor(work, tree, "fp12", positions["fp12"], nearest)
     if torso_cut == "sections":
         split_torso_by_sections(
@@ -909,7 +913,7 @@ def _arms_named_by_forearms(
     farthest from the head: its own elbow. They are looked for first, as
     the forearms of held hands run to either side like crossed ones. Both
     lower arms then start at the held hands, and that arm is peeled as a
-    spilled one from its elbow (unless the user gave that elbow).
+    spilled one from its elbow (the user's, if given).
 
     Returns
     -------
@@ -924,7 +928,8 @@ def _arms_named_by_forearms(
     elbow = held_hand_elbow(
         work, distances[far_tip], d_head, far_tip, near_tip, forearm, positions["fp13"], left
     )
-    if elbow is not None and JOINTS["arm"][TIPS["arm"].index(near_key)] not in override:
+    if elbow is not None:
+        elbow = override.get(JOINTS["arm"][TIPS["arm"].index(near_key)], elbow)
         if near_key not in override:
             positions[near_key] = work[far_tip].copy()
         return False, {far_key: far_tip, near_key: far_tip}, {near_key: elbow}
@@ -959,6 +964,7 @@ def _spilled_elbows(
     arm_axes,
     named_left,
     skip,
+    given,
     reach,
     left=None,
     standing=True,
@@ -978,7 +984,8 @@ def _spilled_elbows(
     Given ``left``, the person's left, an answer nearer the torso's
     midplane on its own side than ``MIN_ELBOW_OFFSET`` of the torso is
     no elbow (a heavy belly's ring, under arms resting on it): the next
-    answer, else the arm keeps its first elbow.
+    answer, else the arm keeps its first elbow. A spilled arm in ``given``
+    (hand key -> the user's elbow (3,) float) has that elbow.
 
     Returns
     -------
@@ -991,6 +998,9 @@ def _spilled_elbows(
         offset = float(np.linalg.norm(prof.root_centre - positions[under_key]))
         spilled = offset > SPILLED_ROOT_OFFSET * prof.root_radius or prof.root_distance < reach
         if tip_key in skip or not spilled:
+            continue
+        if tip_key in given:
+            elbows[tip_key] = np.asarray(given[tip_key], float)
             continue
         axis = arm_axes.get(side, np.empty((0, 3)))
         along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)

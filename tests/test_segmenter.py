@@ -151,6 +151,38 @@ def test_held_hands_the_user_gives_stay_held():
     assert np.mean(fit.labels_ == case.labels) > np.mean(auto.labels_ == case.labels) - 0.02
 
 
+def _true_landmarks_fit(pose, seed, keys):
+    """A case, its accuracy automatic, and its accuracy with its true ``keys`` given."""
+    case, auto = _fit_generated(pose, seed)
+    user = Segmenter(landmarks={key: case.landmarks[key] for key in keys}).fit(case.points)
+    return case, np.mean(auto.labels_ == case.labels), np.mean(user.labels_ == case.labels), user
+
+
+def test_the_user_s_elbows_on_hands_resting_on_the_hips_are_peeled_as_spilled_arms():
+    # the hands' balls cross the contact onto the hips; the user's elbows
+    # are kept to their ellipses like the automatic ones (0.42 when balls
+    # from the hands took the thighs)
+    _, auto, user, _ = _true_landmarks_fit("hands_on_hips", 3, ("fp2", "fp5"))
+    assert user > auto  # 0.908 and 0.847
+
+
+def test_held_hands_stay_held_with_the_user_s_elbows():
+    case, auto, user, fit = _true_landmarks_fit("hands_joined", 3, ("fp2", "fp5"))
+    assert fit.diagnostics_["hands_joined"]  # the near "hand" was left an elbow
+    assert user > auto  # 0.942 and 0.924 (0.795 not held)
+    for key in ("fp2", "fp5"):
+        assert np.allclose(fit.landmarks_[key], case.landmarks[key])
+
+
+@pytest.mark.parametrize("pose, seed", [("a_pose", 1), ("walking", 1), ("squat", 3)])
+def test_the_user_s_perineum_keeps_the_thighs_roots_and_tops(pose, seed):
+    # the thighs still end at their root rings and, standing, at their
+    # oblique tops: without them the true perineum cost 0.019, 0.025 and
+    # 0.051 of the automatic accuracy
+    _, auto, user, _ = _true_landmarks_fit(pose, seed, ("fp11",))
+    assert user > auto - 0.005
+
+
 def test_crossed_arms_name_each_hand_by_its_own_arm():
     # each hand lies on the other arm's side, and its rings spill onto
     # that arm's root: named by the roots, both hands swap
