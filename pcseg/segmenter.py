@@ -146,6 +146,10 @@ UP = np.array([0.0, 0.0, 1.0])
 #: for the two squats whose longest extent was not their height)
 UPRIGHT = 0.85
 
+#: metres within which a candidate on a piece cut off the main component
+#: (a toe's tip parted by creases) moves to the nearest node of it
+ISLAND_REACH = 0.05
+
 #: below this median landmark confidence the result is flagged as doubtful.
 LOW_CONFIDENCE = 0.2
 
@@ -409,7 +413,7 @@ def _locate_and_peel(
             positions[joint_key] = prof.joint
     # a bent knee's kneecap is an HKS candidate; the rings of a leg folded
     # calf on thigh spill at the contact and miss the knee
-    pool, _ = _live_candidates(candidates, persistence, alive)
+    pool, _ = _live_candidates(work, candidates, persistence, alive)
     spare = pool[~np.isin(pool, tips)]
     for tip_key, other_key, joint_key in (("fp7", "fp9", "fp8"), ("fp9", "fp7", "fp10")):
         prof = named[tip_key]
@@ -1072,7 +1076,7 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=
     logs the fallbacks taken (they are in ``diagnostics`` either way).
     """
     warning = log.warning if warn else log.debug
-    pool, persistence = _live_candidates(candidates, persistence, alive)
+    pool, persistence = _live_candidates(work, candidates, persistence, alive)
     try:
         roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
         # the legs are alike, so the feet lie alike far from the head
@@ -1144,11 +1148,20 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     return best if scores[best] >= UPRIGHT else guess
 
 
-def _live_candidates(candidates, persistence, alive):
-    """The candidates (c,) int on the main component, with their persistence (c,) float."""
-    pool = np.asarray(candidates, dtype=np.int64)
+def _live_candidates(work, candidates, persistence, alive):
+    """The candidates (c,) int on the main component, with their persistence (c,) float.
+
+    One off it but within ``ISLAND_REACH`` of it stands on its nearest node.
+    """
+    pool = np.asarray(candidates, dtype=np.int64).copy()
+    persistence = np.asarray(persistence, dtype=float)
+    off = np.flatnonzero(~alive[pool])
+    if len(off) and alive.any():
+        live = np.flatnonzero(alive)
+        gap, near = cKDTree(work[live]).query(work[pool[off]])
+        pool[off] = np.where(gap <= ISLAND_REACH, live[near], pool[off])
     keep = alive[pool]
-    return pool[keep], np.asarray(persistence, dtype=float)[keep]
+    return pool[keep], persistence[keep]
 
 
 def _angle(a, b):

@@ -15,6 +15,7 @@ from pcseg.segmenter import (
     Segmenter,
     _beside_torso,
     _leg_root_floor,
+    _live_candidates,
     _locate_and_peel,
     _release_torso_surface,
     _straight_knee_distance,
@@ -191,6 +192,27 @@ def test_crossed_arms_name_each_hand_by_its_own_arm():
     assert fit.diagnostics_["arms_crossed"]
     for key in ("fp1", "fp4"):
         assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 0.05, key
+
+
+def test_a_candidate_cut_off_the_body_by_creases_stands_on_its_nearest_node():
+    # nodes 0-2 are the body, 3 a toe's tip parted from it, 4 a speck far off
+    work = np.array([[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0.07, 0, 0], [0.5, 0, 0]])
+    alive = np.array([True, True, True, False, False])
+    pool, persistence = _live_candidates(work, [0, 3, 4], [1.0, 0.5, 0.25], alive)
+    assert pool.tolist() == [0, 2]
+    assert persistence.tolist() == [1.0, 0.5]
+
+
+def test_a_foot_whose_tip_is_cut_off_by_creases_is_still_a_foot():
+    # the back foot's HKS candidate lay on six nodes off the main component;
+    # dropped, a knee took the foot's place and both feet refined to one
+    # (seed 45454 case_005: accuracy 0.456)
+    shape = {"sex": "female", "girth": 1.374}
+    case = data_synth.generate_case("walking", 760746322, units="mm", n_cameras=4, shape=shape)
+    fit = Segmenter().fit(case.points)
+    for key in ("fp7", "fp9"):  # on its own foot (79 and 9 mm), not the other (1 m off)
+        assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 100.0, key
+    assert np.mean(fit.labels_ == case.labels) > 0.85  # 0.911
 
 
 def test_a_squat_deeper_than_tall_is_stood_up_by_its_head_and_feet():
