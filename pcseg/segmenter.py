@@ -119,6 +119,10 @@ MIN_ELBOW_OFFSET = 0.15
 #: metres between the user's two hands below which they are held together
 #: (the true tips of held hands lie 2-4 cm apart; free hands far more)
 USER_HELD_GAP = 0.1
+#: metres from the other hand's tip within which the head's arm branch
+#: holds no elbow: crossed arms' hand grasps the other upper arm, and the
+#: branch down that arm turns onto the hand
+OTHER_HAND_CLEARANCE = 0.1
 
 #: points this near the torso's innermost shell (share of the perineum-to-neck
 #: length, about 1 cm) are its own surface, which the arms' peeling does not
@@ -979,8 +983,10 @@ def _spilled_elbows(
     then lies far from the underarm, or nearer the hand than a forearm's
     length, and its elbow (a bend or a share of too short a root distance)
     is wrong too. The head's arm branch, which no contact shortens, bends
-    at the elbow or ends there; failing that, the hand's ring at the
-    forearm's length ``reach`` (metres, scaled by the torso) holds it, and
+    at the elbow or ends there (not within ``OTHER_HAND_CLEARANCE`` of the
+    other hand's tip: crossed arms' hand grasping the upper arm); failing
+    that, the hand's ring at the forearm's length ``reach`` (metres, scaled
+    by the torso) holds it, and
     failing that, if ``standing`` (a straight arm whose hand rests on the
     thigh: the ring lies on the hip), the point ``reach`` from the hand's
     tip straight towards the underarm. Not on a bent thigh, where the
@@ -1009,7 +1015,10 @@ def _spilled_elbows(
         axis = arm_axes.get(side, np.empty((0, 3)))
         along = distances[prof.tip][tree.query(axis)[1]] if len(axis) else np.empty(0)
         own_side = None if left is None else side * left
+        other_hand = work[named["fp4" if tip_key == "fp1" else "fp1"].tip]
         elbow = elbow_on_branch(axis, along, reach)
+        if elbow is not None and np.linalg.norm(elbow - other_hand) < OTHER_HAND_CLEARANCE:
+            elbow = None
         if elbow is None or not _beside_torso(elbow, positions, own_side):
             elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
         if standing and (elbow is None or not _beside_torso(elbow, positions, own_side)):

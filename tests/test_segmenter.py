@@ -194,6 +194,23 @@ def test_crossed_arms_name_each_hand_by_its_own_arm():
         assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 0.05, key
 
 
+def test_a_crossed_arm_s_elbow_is_not_the_other_hand_grasping_its_upper_arm():
+    # the head's branch down the right upper arm turned onto the left hand,
+    # which grasps it, and its bend there was taken for the right elbow
+    # (seed 8888 case_040: right elbow 0.235 m off, right upper arm IoU 0.1)
+    shape = {"sex": "female", "girth": 1.001}
+    case = data_synth.generate_case(
+        "arms_crossed", 1264824177, up="y", floor=True, n_cameras=8, shape=shape
+    )
+    fit = Segmenter().fit(case.points)
+    assert fit.diagnostics_["arms_crossed"]
+    elbow = fit.landmarks_["fp5"]
+    assert np.linalg.norm(elbow - fit.landmarks_["fp1"]) > 0.1  # 0.01 before
+    assert np.linalg.norm(elbow - case.landmarks["fp5"]) < 0.2  # 0.14; 0.235 before
+    s = score_labels(fit.labels_, case.labels, case.points, case.meta["stature_m"])
+    assert s.part_iou["right_upper_arm"] > 0.35  # 0.49; 0.10 before
+
+
 def test_a_candidate_cut_off_the_body_by_creases_stands_on_its_nearest_node():
     # nodes 0-2 are the body, 3 a toe's tip parted from it, 4 a speck far off
     work = np.array([[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0.07, 0, 0], [0.5, 0, 0]])
