@@ -36,6 +36,7 @@ __all__ = [
     "detour",
     "armhole_side",
     "claim_beyond_armholes",
+    "claim_off_the_shell",
     "cut_armhole",
     "cut_thigh_top",
     "thigh_top_plane",
@@ -82,6 +83,21 @@ THIGH_TOP_REACH = 2.5
 #: other thigh's flesh. (dev44 squats: of the thigh's nodes 1.5 times the
 #: median or more out, 345 are torso and 51 thigh.)
 THIGH_TUBE = 1.5
+
+#: round an arm's root, what the peeling left to the torso but stands this
+#: many limb radii or more out past the torso's innermost shell is arm: the
+#: armholes are planes, the crease where the arm meets the torso is not.
+#: (17171, the arms neither spilled, crossed nor held: of the torso's nodes
+#: within ``ARM_ROOT_REACH`` radii of the root ring's centre and a radius or
+#: more off the shell, 75% are truly upper arm; half a radius out, 56%.)
+ARM_OFF_SHELL = 1.0
+#: ... within this many limb radii of the root ring's centre ...
+ARM_ROOT_REACH = 3.0
+#: ... of an upper arm raised no more than this above level (elbow over the
+#: root, along the torso's axis): over a raised arm's root the shoulder's
+#: top stands off the shell too (17171 and 8888: of the nodes it would
+#: claim past 30 degrees, 44 of 173 are truly arm; below, 1,279 of 1,616)
+ARM_OFF_SHELL_MAX_ELEVATION = np.radians(30.0)
 
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
@@ -685,6 +701,55 @@ def claim_resting_forearms(
         take[mine] = forearm & ((xyz - underarm) @ axis < 0.0)
     labels[nodes[take]] = part[take]
     remaining[nodes[take]] = False
+
+
+def claim_off_the_shell(
+    points: np.ndarray,
+    labels: np.ndarray,
+    remaining: np.ndarray,
+    part: int,
+    root_centre: np.ndarray,
+    root_radius: float,
+    elbow: np.ndarray,
+    axis: np.ndarray,
+    shell_excess: np.ndarray,
+) -> None:
+    """Give an upper arm what stands off the torso round its root, in place.
+
+    ``remaining`` nodes within ``ARM_ROOT_REACH`` limb radii of the root
+    ring's centre that lie ``ARM_OFF_SHELL`` radii or more out past the
+    torso's innermost shell become ``part``: the armholes' planes leave
+    some of the arm's flesh over the armpit's corner to the torso. Not for
+    an arm raised more than ``ARM_OFF_SHELL_MAX_ELEVATION``.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        Written.
+    remaining : (w,) bool
+        Nodes not yet labelled; written.
+    part : int
+        The upper arm's part id.
+    root_centre : (3,) float
+    root_radius : float
+        The limb's radius near its root, metres.
+    elbow : (3,) float
+    axis : (3,) float
+        Up the torso (perineum to neck).
+    shell_excess : (w,) float
+        How far each node lies out past the torso's innermost shell, metres
+        (``inf`` where there is no shell: above the neck, below the crotch).
+    """
+    arm = np.asarray(elbow, float) - root_centre
+    rise = float(arm @ axis) / max(float(np.linalg.norm(arm) * np.linalg.norm(axis)), 1e-12)
+    if rise > np.sin(ARM_OFF_SHELL_MAX_ELEVATION):
+        return
+    near = np.linalg.norm(points - root_centre, axis=1) < ARM_ROOT_REACH * root_radius
+    off = np.isfinite(shell_excess) & (shell_excess >= ARM_OFF_SHELL * root_radius)
+    take = remaining & near & off
+    labels[take] = part
+    remaining[take] = False
 
 
 def split_limb_at_joint(

@@ -56,6 +56,7 @@ from .peel import (
     THIGH_TUBE,
     anchor_ring,
     claim_beyond_armholes,
+    claim_off_the_shell,
     claim_resting_forearms,
     cut_armhole,
     cut_thigh_top,
@@ -662,6 +663,29 @@ def _locate_and_peel(
         positions["fp13"] - positions["fp11"],
         RESTING_FOREARM_REACH,
     )
+    # and round the root of an arm that kept its rings, what stands a limb
+    # radius off the torso's shell is that arm's (the crease is no plane)
+    if not (crossed or held_elbows or diagnostics["usual_underarms"]):
+        axis = positions["fp13"] - positions["fp11"]
+        excess_m = shell_excess * float(np.linalg.norm(axis))
+        for tip_key, under_key, joint_key, part in (
+            ("fp1", "fp3", "fp2", 2),
+            ("fp4", "fp6", "fp5", 4),
+        ):
+            if tip_key in spilled_elbows or under_key in misplaced:
+                continue
+            prof = rooted[tip_key]
+            claim_off_the_shell(
+                work,
+                labels,
+                remaining,
+                part,
+                prof.root_centre,
+                prof.root_radius,
+                positions[joint_key],
+                axis,
+                excess_m,
+            )
     waist_ring = np.empty(0, dtype=np.int64)
     if "fp12" in override:
         positions["fp12"] = override["fp12"]

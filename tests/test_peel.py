@@ -519,3 +519,25 @@ def test_a_lower_arm_claims_what_stands_off_the_torso_next_to_its_forearm():
     )
     assert labels.tolist() == [1, 1, 0, 0, 0, 2, 0, 3]
     assert remaining.tolist() == [False, False, True, True, True, False, True, False]
+
+
+def test_round_an_arm_s_root_what_stands_a_radius_off_the_torso_s_shell_is_arm():
+    from pcseg.peel import claim_off_the_shell
+
+    # the root ring's centre at the origin, the limb 5 cm thick; nodes 2 cm
+    # (on the shell), 6 cm (off it) and 8 cm out (off it, but one already
+    # labelled), one off the shell 20 cm away, and one where no shell is
+    points = np.array([[0.02, 0, 0], [0.06, 0, 0], [0.08, 0, 0], [0.2, 0, 0], [0.0, 0.05, 0]])
+    excess = np.array([0.0, 0.06, 0.08, 0.2, np.inf])
+    labels = np.array([0, 0, 11, 0, 0])
+    remaining = labels == 0
+    up, centre = np.array([0, 0, 1.0]), np.zeros(3)
+    hanging = np.array([0, 0, -0.3])
+    claim_off_the_shell(points, labels, remaining, 2, centre, 0.05, hanging, up, excess)
+    assert labels.tolist() == [0, 2, 11, 0, 0]
+    assert remaining.tolist() == [True, False, False, True, True]
+    # a raised arm claims nothing: its shoulder's top stands off the shell too
+    labels, remaining = np.zeros(5, dtype=np.int64), np.ones(5, dtype=bool)
+    raised = np.array([0.1, 0, 0.25])
+    claim_off_the_shell(points, labels, remaining, 2, centre, 0.05, raised, up, excess)
+    assert not labels.any() and remaining.all()

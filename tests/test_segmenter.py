@@ -211,6 +211,16 @@ def test_a_crossed_arm_s_elbow_is_not_the_other_hand_grasping_its_upper_arm():
     assert s.part_iou["right_upper_arm"] > 0.35  # 0.49; 0.10 before
 
 
+def test_a_heavy_arm_held_forward_keeps_the_flesh_round_its_root():
+    # the armhole planes left the left upper arm's flesh over the armpit's
+    # corner to the torso (seed 8888 case_032: left upper arm IoU 0.34)
+    shape = {"sex": "male", "girth": 1.295}
+    case = data_synth.generate_case("arms_forward", 847250449, n_cameras=6, shape=shape)
+    fit = Segmenter().fit(case.points)
+    s = score_labels(fit.labels_, case.labels, case.points, case.meta["stature_m"])
+    assert s.part_iou["left_upper_arm"] > 0.5  # 0.68
+
+
 def test_a_candidate_cut_off_the_body_by_creases_stands_on_its_nearest_node():
     # nodes 0-2 are the body, 3 a toe's tip parted from it, 4 a speck far off
     work = np.array([[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0.07, 0, 0], [0.5, 0, 0]])
