@@ -37,6 +37,7 @@ __all__ = [
     "armhole_side",
     "claim_beyond_armholes",
     "claim_off_the_shell",
+    "split_held_hands",
     "cut_armhole",
     "cut_thigh_top",
     "thigh_top_plane",
@@ -98,6 +99,10 @@ ARM_ROOT_REACH = 3.0
 #: top stands off the shell too (17171 and 8888: of the nodes it would
 #: claim past 30 degrees, 44 of 173 are truly arm; below, 1,279 of 1,616)
 ARM_OFF_SHELL_MAX_ELEVATION = np.radians(30.0)
+
+#: metres round held hands' tip within which the two lower arms' nodes are
+#: shared out again by side (about a hand's length)
+HELD_HANDS_REACH = 0.2
 
 #: the landmarks at the tips of the limbs.
 TIP_KEYS = ("fp1", "fp4", "fp7", "fp9")
@@ -750,6 +755,40 @@ def claim_off_the_shell(
     take = remaining & near & off
     labels[take] = part
     remaining[take] = False
+
+
+def split_held_hands(
+    points: np.ndarray,
+    labels: np.ndarray,
+    tip: np.ndarray,
+    left_side: np.ndarray,
+    reach: float = HELD_HANDS_REACH,
+) -> None:
+    """Share the lower arms' nodes round held hands by side, in place.
+
+    Held hands leave one tip for both lower arms, and the nearer arm's
+    geodesic ball takes most of both hands. They lie side by side, each on
+    its own arm's side: of the nodes labelled 1 or 3 within ``reach`` of
+    ``tip``, the half farther along ``left_side`` becomes 1 (the left lower
+    arm), the other half 3.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+        Written.
+    tip : (3,) float
+        The held hands' tip.
+    left_side : (3,) float
+        Towards the side of the arm labelled 1 and 2.
+    reach : float
+        Metres.
+    """
+    near = np.flatnonzero(np.isin(labels, (1, 3)) & (np.linalg.norm(points - tip, axis=1) < reach))
+    if len(near) < 2:
+        return
+    lateral = points[near] @ np.asarray(left_side, float)
+    labels[near] = np.where(lateral > np.median(lateral), 1, 3)
 
 
 def split_limb_at_joint(

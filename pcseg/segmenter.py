@@ -65,6 +65,7 @@ from .peel import (
     keep_to_tube,
     peel_parts,
     split_head,
+    split_held_hands,
     split_limb_at_joint,
     split_torso_by_sections,
     thigh_top_plane,
@@ -663,6 +664,10 @@ def _locate_and_peel(
         positions["fp13"] - positions["fp11"],
         RESTING_FOREARM_REACH,
     )
+    # held hands lie side by side, each on its own arm's side (the nearer
+    # arm's ball took most of both)
+    if held_elbows:
+        split_held_hands(work, labels, work[hand_nodes["fp1"]], named_left * left)
     # and round the root of an arm that kept its rings, what stands a limb
     # radius off the torso's shell is that arm's (the crease is no plane)
     if not (crossed or held_elbows or diagnostics["usual_underarms"]):

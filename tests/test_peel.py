@@ -541,3 +541,23 @@ def test_round_an_arm_s_root_what_stands_a_radius_off_the_torso_s_shell_is_arm()
     raised = np.array([0.1, 0, 0.25])
     claim_off_the_shell(points, labels, remaining, 2, centre, 0.05, raised, up, excess)
     assert not labels.any() and remaining.all()
+
+
+def test_held_hands_are_shared_by_side_round_their_tip():
+    from pcseg.peel import split_held_hands
+
+    # two hands side by side at the tip, the left one (x > 0) taken by the
+    # right lower arm's ball; a node 0.3 m off and an upper arm node stay
+    points = np.array(
+        [
+            [0.03, 0, 0],
+            [0.06, 0, 0.02],
+            [-0.03, 0, 0],
+            [-0.06, 0, 0.01],
+            [0.3, 0, 0],
+            [0.0, 0, 0.05],
+        ]
+    )
+    labels = np.array([3, 3, 3, 3, 3, 2])
+    split_held_hands(points, labels, np.zeros(3), np.array([1.0, 0, 0]))
+    assert labels.tolist() == [1, 1, 3, 3, 3, 2]

@@ -221,6 +221,20 @@ def test_a_heavy_arm_held_forward_keeps_the_flesh_round_its_root():
     assert s.part_iou["left_upper_arm"] > 0.5  # 0.68
 
 
+def test_held_hands_go_each_to_its_own_arm():
+    # one tip stands for both hands, and the nearer arm's ball took most of
+    # both (seed 17171 case_003: lower arms IoU 0.65 and 0.66)
+    shape = {"sex": "female", "girth": 0.852}
+    case = data_synth.generate_case(
+        "hands_joined", 2138231638, units="mm", up="y", n_cameras=8, shape=shape
+    )
+    fit = Segmenter().fit(case.points)
+    assert fit.diagnostics_["hands_joined"]
+    s = score_labels(fit.labels_, case.labels, case.points, case.meta["stature_m"] * 1000)
+    for part in ("left_lower_arm", "right_lower_arm"):
+        assert s.part_iou[part] > 0.75, part  # 0.90 and 0.83
+
+
 def test_a_candidate_cut_off_the_body_by_creases_stands_on_its_nearest_node():
     # nodes 0-2 are the body, 3 a toe's tip parted from it, 4 a speck far off
     work = np.array([[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0.07, 0, 0], [0.5, 0, 0]])
