@@ -90,7 +90,7 @@ THIGH_TUBE = 1.5
 #: armholes are planes, the crease where the arm meets the torso is not.
 #: (17171, the arms neither spilled, crossed nor held: of the torso's nodes
 #: within ``ARM_ROOT_REACH`` radii of the root ring's centre and a radius or
-#: more off the shell, 75% are truly upper arm; half a radius out, 56%.)
+#: more off the shell, 75% are truly upper arm; half a radius or more, 45%.)
 ARM_OFF_SHELL = 1.0
 #: ... within this many limb radii of the root ring's centre ...
 ARM_ROOT_REACH = 3.0

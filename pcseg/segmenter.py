@@ -668,8 +668,9 @@ def _locate_and_peel(
     # arm's ball took most of both)
     if held_elbows:
         split_held_hands(work, labels, work[hand_nodes["fp1"]], named_left * left)
-    # and round the root of an arm that kept its rings, what stands a limb
-    # radius off the torso's shell is that arm's (the crease is no plane)
+    # and round the root of an arm that kept its rings (not spilled,
+    # crossed, held or mirrored), what stands a limb radius off the torso's
+    # shell is that arm's (the crease is no plane)
     if not (crossed or held_elbows or diagnostics["usual_underarms"]):
         axis = positions["fp13"] - positions["fp11"]
         excess_m = shell_excess * float(np.linalg.norm(axis))
@@ -1015,10 +1016,9 @@ def _spilled_elbows(
     at the elbow or ends there (not within ``OTHER_HAND_CLEARANCE`` of the
     other hand's tip: crossed arms' hand grasping the upper arm); failing
     that, the hand's ring at the forearm's length ``reach`` (metres, scaled
-    by the torso) holds it, and
-    failing that, if ``standing`` (a straight arm whose hand rests on the
-    thigh: the ring lies on the hip), the point ``reach`` from the hand's
-    tip straight towards the underarm. Not on a bent thigh, where the
+    by the torso) holds it, and failing that, if ``standing`` (a straight
+    arm whose hand rests on the thigh: the ring lies on the hip), the point
+    ``reach`` from the hand's tip straight towards the underarm. Not on a bent thigh, where the
     resting hand lies forward and the elbow is bent.
     Given ``left``, the person's left, an answer nearer the torso's
     midplane on its own side than ``MIN_ELBOW_OFFSET`` of the torso is
