@@ -15,6 +15,7 @@ import numpy as np
 
 __all__ = [
     "UNIT_SCALES",
+    "elevation",
     "guess_units",
     "guess_up_axis",
     "perpendicular_unit",
@@ -152,3 +153,22 @@ def perpendicular_unit(vector: np.ndarray, axis: np.ndarray) -> np.ndarray:
     flat = np.asarray(vector, dtype=float) - (vector @ axis) * axis
     size = float(np.linalg.norm(flat))
     return flat / size if size > 1e-9 else np.zeros(3)
+
+
+def elevation(vector: np.ndarray, axis: np.ndarray) -> float:
+    """The angle of ``vector`` above the plane normal to ``axis``, radians.
+
+    Parameters
+    ----------
+    vector, axis : (3,) float
+        ``axis`` need not be unit.
+
+    Returns
+    -------
+    angle : float
+        In [-pi/2, pi/2]; positive along ``axis``, 0 for a zero ``vector``.
+    """
+    axis = np.asarray(axis, dtype=float)
+    axis = axis / np.linalg.norm(axis)
+    vector = np.asarray(vector, dtype=float)
+    return float(np.arcsin(np.clip(vector @ axis / max(np.linalg.norm(vector), 1e-9), -1, 1)))

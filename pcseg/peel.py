@@ -26,7 +26,7 @@ from scipy import sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
-from .frame import perpendicular_unit
+from .frame import elevation, perpendicular_unit
 from .parts import BACKGROUND, PART_BOUNDING_LANDMARKS
 
 log = logging.getLogger(__name__)
@@ -517,9 +517,8 @@ def armhole_side(
     axis = neck - perineum
     axis = axis / np.linalg.norm(axis)
     lateral = perpendicular_unit(outward, axis)
-    arm = elbow - underarm
-    elevation = float(np.arcsin(np.clip(arm @ axis / max(np.linalg.norm(arm), 1e-9), -1, 1)))
-    lean = min(ARMHOLE_LEAN[0] + ARMHOLE_LEAN[1] * elevation, MAX_ARMHOLE_LEAN)
+    lean = ARMHOLE_LEAN[0] + ARMHOLE_LEAN[1] * elevation(elbow - underarm, axis)
+    lean = min(lean, MAX_ARMHOLE_LEAN)
     normal = np.cos(lean) * lateral + np.sin(lean) * axis
     return (points - underarm) @ normal
 
@@ -746,9 +745,7 @@ def claim_off_the_shell(
         How far each node lies out past the torso's innermost shell, metres
         (``inf`` where there is no shell: above the neck, below the crotch).
     """
-    arm = np.asarray(elbow, float) - root_centre
-    rise = float(arm @ axis) / max(float(np.linalg.norm(arm) * np.linalg.norm(axis)), 1e-12)
-    if rise > np.sin(ARM_OFF_SHELL_MAX_ELEVATION):
+    if elevation(np.asarray(elbow, float) - root_centre, axis) > ARM_OFF_SHELL_MAX_ELEVATION:
         return
     near = np.linalg.norm(points - root_centre, axis=1) < ARM_ROOT_REACH * root_radius
     off = np.isfinite(shell_excess) & (shell_excess >= ARM_OFF_SHELL * root_radius)

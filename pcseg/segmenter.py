@@ -1018,8 +1018,8 @@ def _spilled_elbows(
     that, the hand's ring at the forearm's length ``reach`` (metres, scaled
     by the torso) holds it, and failing that, if ``standing`` (a straight
     arm whose hand rests on the thigh: the ring lies on the hip), the point
-    ``reach`` from the hand's tip straight towards the underarm. Not on a bent thigh, where the
-    resting hand lies forward and the elbow is bent.
+    ``reach`` from the hand's tip straight towards the underarm. Not on a
+    bent thigh, where the resting hand lies forward and the elbow is bent.
     Given ``left``, the person's left, an answer nearer the torso's
     midplane on its own side than ``MIN_ELBOW_OFFSET`` of the torso is
     no elbow (a heavy belly's ring, under arms resting on it): the next

@@ -67,3 +67,11 @@ def test_perpendicular_unit_drops_the_axis_part_and_normalises():
     assert np.array_equal(
         perpendicular_unit(np.array([0, 0, 2.0]), np.array([0, 0, 1.0])), np.zeros(3)
     )
+
+
+def test_elevation_is_the_angle_above_the_plane_normal_to_the_axis():
+    from pcseg.frame import elevation
+
+    assert np.isclose(elevation(np.array([1.0, 0, 1.0]), np.array([0, 0, 2.0])), np.pi / 4)
+    assert np.isclose(elevation(np.array([0, 0, -3.0]), np.array([0, 0, 1.0])), -np.pi / 2)
+    assert elevation(np.zeros(3), np.array([0, 0, 1.0])) == 0.0
