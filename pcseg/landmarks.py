@@ -52,7 +52,7 @@ from scipy import sparse
 from scipy.sparse import csgraph
 from scipy.spatial import cKDTree
 
-from .frame import perpendicular_unit
+from .frame import elevation, perpendicular_unit
 from .geodesic import largest_components, pca_normals
 from .levelsets import Rings, bend_angles, first_jump, level_set_rings, spreading_onset
 
@@ -61,6 +61,7 @@ __all__ = [
     "choose_body_tips",
     "head_over_feet",
     "usual_underarms",
+    "hanging_underarm",
     "refine_tips",
     "tip_thickness",
     "limb_profile",
@@ -163,6 +164,16 @@ MIN_UNDERARM_HEIGHT = 0.5
 #: about 0.17 of stature); the truths of the development cases lie at
 #: 0.62-0.68 and 0.14-0.26
 USUAL_UNDERARM = {"height": 0.7, "offset": 0.22}
+#: an arm hangs when its elbow lies this far below its underarm (elevation
+#: over the plane normal to the torso axis; the true arms of 8 development
+#: sets hang at -56 to -71 degrees with arms down, -53 to -69 hands joined,
+#: -31 to -63 walking; A-pose -13 to -34, hands on hips -16 to -37)
+HANGING_ARM = np.radians(-50.0)
+#: a hanging arm's underarm found farther than this share of the
+#: perineum-to-neck length from its usual place (``usual_underarms``) is
+#: taken there (``hanging_underarm``): its rings and branch met the torso
+#: at a contact
+HANGING_UNDERARM_REACH = 0.1
 
 #: held hands against their elbow, taken for the other hand (``held_hand_elbow``):
 #: the elbow lies ``apart`` forearm lengths from the hands along the body,
@@ -1630,6 +1641,48 @@ def usual_underarms(
     centre = perineum + USUAL_UNDERARM["height"] * axis
     offset = USUAL_UNDERARM["offset"] * float(np.linalg.norm(axis)) * lateral
     return {1: centre + offset, -1: centre - offset}
+
+
+def hanging_underarm(
+    underarm: np.ndarray,
+    joint: np.ndarray,
+    usual: np.ndarray,
+    perineum: np.ndarray,
+    neck: np.ndarray,
+) -> np.ndarray | None:
+    """The usual place of a hanging arm's underarm, when the one found lies far from it.
+
+    An arm pressed to the side or resting on the body touches the torso
+    along its length, and the hand's rings and the head's arm branch meet
+    the torso wherever the contact ends: the underarm found can lie a
+    hand's breadth above or below the armpit. Where the arm hangs (its
+    elbow at ``HANGING_ARM`` or lower from the underarm) and the found
+    underarm lies more than ``HANGING_UNDERARM_REACH`` of the
+    perineum-to-neck length from ``usual``, the usual place is the better
+    guess (measured on 8 development sets: see notes/segment.md, session 22).
+
+    Parameters
+    ----------
+    underarm : (3,) float
+        The underarm found.
+    joint : (3,) float
+        The arm's elbow as its rings found it.
+    usual : (3,) float
+        The usual underarm (``usual_underarms``), snapped to the surface.
+    perineum, neck : (3,) float
+
+    Returns
+    -------
+    underarm : (3,) float or None
+        ``usual``, or None to keep the one found.
+    """
+    underarm, usual = np.asarray(underarm, float), np.asarray(usual, float)
+    axis = np.asarray(neck, float) - np.asarray(perineum, float)
+    if elevation(np.asarray(joint, float) - underarm, axis) >= HANGING_ARM:
+        return None
+    if np.linalg.norm(underarm - usual) <= HANGING_UNDERARM_REACH * np.linalg.norm(axis):
+        return None
+    return usual
 
 
 def mirror_misplaced_underarms(

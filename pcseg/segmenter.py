@@ -33,6 +33,7 @@ from .landmarks import (
     elbow_on_branch,
     facing_direction,
     forearm_side,
+    hanging_underarm,
     head_over_feet,
     held_hand_elbow,
     higher_underarm,
@@ -562,6 +563,26 @@ def _locate_and_peel(
                 reported[under_key] = found
             else:
                 positions[under_key] = found
+    # a hanging arm's underarm far from the usual place (its rings or branch
+    # met the torso where the contact ends) is taken there, standing
+    # (a sitting or squatting torso's proportions differ)
+    diagnostics["hanging_underarms_moved"] = []
+    if max(flexion.values()) < THIGH_TOP_MAX_FLEXION:
+        usual = usual_underarms(positions["fp11"], positions["fp13"], left)
+        for tip_key, under_key, side in (("fp1", "fp3", named_left), ("fp4", "fp6", -named_left)):
+            if under_key in override or under_key in misplaced:
+                continue
+            moved = hanging_underarm(
+                positions[under_key],
+                named[tip_key].joint,
+                work[nearest(usual[side])],
+                positions["fp11"],
+                positions["fp13"],
+            )
+            if moved is not None:
+                positions[under_key] = moved
+                confidence[under_key] = 0.0
+                diagnostics["hanging_underarms_moved"].append(under_key)
     # peel the limbs, then find the waist on what is left (the torso and head)
     rings = {key: _anchor(work, tree, key, positions[key], nearest) for key in positions}
     labels = np.full(len(work), BACKGROUND, dtype=np.int64)

@@ -17,6 +17,7 @@ from pcseg.landmarks import (
     elbow_on_branch,
     facing_direction,
     forearm_side,
+    hanging_underarm,
     head_over_feet,
     held_hand_elbow,
     higher_underarm,
@@ -898,6 +899,23 @@ def test_usual_underarms_stand_by_proportion_either_side_of_the_torso_axis():
     usual = usual_underarms(perineum, neck, np.array([0.8, 0.0, 0.6]))
     assert np.allclose(usual[1], [0.132, 0.0, 1.32])
     assert np.allclose(usual[-1], [-0.132, 0.0, 1.32])
+
+
+def test_a_hanging_arm_s_underarm_far_from_its_usual_place_is_taken_there():
+    perineum, neck = np.array([0.0, 0.0, 0.9]), np.array([0.0, 0.0, 1.5])
+    usual = np.array([0.15, 0.0, 1.32])
+    high = np.array([0.2, 0.0, 1.45])  # 0.14 m off: more than 0.1 of the 0.6 m torso
+    hanging = np.array([0.22, 0.0, 1.05])  # the elbow 0.4 m below, 0.02 out
+    assert np.allclose(hanging_underarm(high, hanging, usual, perineum, neck), usual)
+    # near the usual place, it is kept
+    near = np.array([0.17, 0.0, 1.36])
+    assert hanging_underarm(near, hanging, usual, perineum, neck) is None
+    # and an arm held out (T-pose: the armhole at the shoulder's top) or
+    # slanting down in A-pose (35 degrees) keeps its own
+    level = np.array([0.5, 0.0, 1.45])
+    a_pose = high + 0.3 * np.array([np.cos(np.radians(35)), 0.0, -np.sin(np.radians(35))])
+    for elbow in (level, a_pose):
+        assert hanging_underarm(high, elbow, usual, perineum, neck) is None
 
 
 def test_a_root_ring_of_one_node_is_its_own_underarm():

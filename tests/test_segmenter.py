@@ -235,6 +235,22 @@ def test_held_hands_go_each_to_its_own_arm():
         assert s.part_iou[part] > 0.75, part  # 0.90 and 0.83
 
 
+def test_heavy_arms_pressed_to_the_sides_keep_their_upper_arms():
+    # the hands' rings and the arm branches met the torso where the contact
+    # ends, 0.12 and 0.14 m from the true underarms, and the armholes gave
+    # both upper arms to the torso (seed 8888 case_035: IoU 0.12 and 0.15)
+    shape = {"sex": "male", "girth": 1.344}
+    case = data_synth.generate_case(
+        "arms_down", 1181113083, units="mm", up="y", outliers=True, n_cameras=8, shape=shape
+    )
+    fit = Segmenter().fit(case.points)
+    assert sorted(fit.diagnostics_["hanging_underarms_moved"]) == ["fp3", "fp6"]
+    s = score_labels(fit.labels_, case.labels, case.points, case.meta["stature_m"] * 1000)
+    for part in ("left_upper_arm", "right_upper_arm"):
+        assert s.part_iou[part] > 0.45, part  # 0.74 and 0.56
+    assert np.mean(fit.labels_ == case.labels) > 0.88  # 0.904; 0.835 before
+
+
 def test_a_candidate_cut_off_the_body_by_creases_stands_on_its_nearest_node():
     # nodes 0-2 are the body, 3 a toe's tip parted from it, 4 a speck far off
     work = np.array([[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0.07, 0, 0], [0.5, 0, 0]])
