@@ -165,7 +165,7 @@ MIN_UNDERARM_HEIGHT = 0.5
 #: 0.62-0.68 and 0.14-0.26
 USUAL_UNDERARM = {"height": 0.7, "offset": 0.22}
 #: an arm hangs when its elbow lies this far below its underarm (elevation
-#: over the plane normal to the torso axis; the true arms of 8 development
+#: over the plane normal to the torso axis; the true arms of 3 development
 #: sets hang at -56 to -71 degrees with arms down, -53 to -69 hands joined,
 #: -31 to -63 walking; A-pose -13 to -34, hands on hips -16 to -37)
 HANGING_ARM = np.radians(-50.0)
