@@ -251,7 +251,8 @@ class Segmenter:
             upright = _upright_axis(prepared, graph, alive, feats.candidates, persistence)
             if upright != prepared.up_axis:
                 log.warning(
-                    "the head does not stand over the feet with %s up; taking %s as up",
+                    "the head stands over the feet better with %s up than with %s; taking %s",
+                    upright,
                     prepared.up_axis,
                     upright,
                 )
@@ -1174,14 +1175,19 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=
 
 
 def _upright_axis(prepared, graph, alive, candidates, persistence):
-    """The guessed up axis, or another along which the head stands over the feet.
+    """The guessed up axis, or another along which the head stands better over the feet.
 
     A crouching body can be deeper than it is tall, and its longest extent
     is then no guide. HKS and geodesics do not depend on the frame, so the
     tips are chosen again (as ``_choose_tips`` chooses them, with its
-    fallbacks) with each other axis as up, and the axis kept under which
-    the head is most nearly above the feet (``head_over_feet``), if that
-    is at least ``UPRIGHT``; otherwise the guess stands.
+    fallbacks) with each axis as up, and the axis kept under which the
+    head is most nearly above the feet (``head_over_feet``), if that is at
+    least ``UPRIGHT``; otherwise the guess stands. An axis under which a
+    foot lies no farther from the head than a hand (geodesic) does not
+    count: the legs are longer than the arms, and contacts shorten both.
+    (A heavy squat deeper than tall, under its longest extent, passed at
+    0.86-0.96 with its arms taken for the legs; its true axis scored
+    0.95-0.99.)
 
     Returns
     -------
@@ -1192,19 +1198,23 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     def uprightness(axis):
         work = prepared.working_points @ prepared.rotation @ up_rotation(axis).T
         try:  # the tips as the segmentation would choose them, fallbacks and all
-            roles, tips, _, _ = _choose_tips(
+            roles, tips, tip_d, _ = _choose_tips(
                 work, graph, alive, candidates, persistence, {}, warn=False
             )
         except InputError:
             return -1.0
+        from_head = tip_d[roles["head"]]
+        if min(from_head[tips[i]] for i in roles["feet"]) <= max(
+            from_head[tips[i]] for i in roles["hands"]
+        ):
+            return -1.0
         return head_over_feet(work, tips[roles["head"]], tips[list(roles["feet"])], UP)
 
     guess = prepared.up_axis
-    if uprightness(guess) >= UPRIGHT:
-        return guess
     scores = {axis: uprightness(axis) for axis in "xyz" if axis != guess.lstrip("-")}
+    scores[guess] = uprightness(guess)
     best = max(scores, key=scores.get)
-    return best if scores[best] >= UPRIGHT else guess
+    return best if scores[best] >= UPRIGHT and scores[best] > scores[guess] else guess
 
 
 def _live_candidates(work, candidates, persistence, alive):

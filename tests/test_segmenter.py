@@ -284,6 +284,20 @@ def test_a_squat_deeper_than_tall_is_stood_up_by_its_head_and_feet():
     assert s.accuracy > 0.6  # 0.25 read lying on its back
 
 
+def test_a_squat_whose_arms_pass_for_legs_is_stood_on_the_axis_where_the_feet_lie_farthest():
+    # under its longest extent (z; the true up is y) the head stood over the
+    # feet at 0.96, the arms held forward taken for the legs, and the guess
+    # was kept; under y it stands at 0.99 (seed 45454 case_020: 0.136)
+    shape = {"sex": "male", "girth": 1.295}
+    case = data_synth.generate_case(
+        "squat", 2052137635, up="y", outliers=True, n_cameras=7, shape=shape
+    )
+    assert prepare_scan(case.points).up_axis == "z"  # the premise
+    fit = Segmenter().fit(case.points)
+    assert fit.prepared_.up_axis == "y"
+    assert np.mean(fit.labels_ == case.labels) > 0.7  # 0.819
+
+
 def test_an_upright_guess_is_kept(a_pose_fit):
     assert a_pose_fit.prepared_.diagnostics["up_guessed"] == "longest_axis"
     assert a_pose_fit.prepared_.up_axis == "z"
