@@ -25,6 +25,7 @@ __all__ = [
     "pca_normals",
     "geodesic_graph",
     "geodesic_distances",
+    "DistanceMemo",
     "largest_components",
     "shortest_path_tree",
     "path_to",
@@ -177,6 +178,34 @@ def geodesic_distances(graph: sparse.csr_matrix, sources) -> np.ndarray:
     single = np.ndim(sources) == 0
     d = csgraph.dijkstra(graph, directed=False, indices=np.atleast_1d(sources))
     return d[0] if single else d
+
+
+class DistanceMemo:
+    """Geodesic distances from nodes of one graph, each source's computed once.
+
+    The extremities are chosen once per up axis tried, and the geodesic
+    far points sampled when HKS misses one; the distances are the same
+    every time (they do not depend on the frame).
+
+    Parameters
+    ----------
+    graph : (n, n) sparse matrix
+        From :func:`geodesic_graph`.
+    """
+
+    def __init__(self, graph: sparse.csr_matrix):
+        self.graph = graph
+        self._rows: dict[int, np.ndarray] = {}
+
+    def __call__(self, sources) -> np.ndarray:
+        """Distances from each source, as :func:`geodesic_distances`: (n,) or (s, n) float."""
+        nodes = np.atleast_1d(np.asarray(sources, dtype=np.int64))
+        missing = [node for node in dict.fromkeys(nodes.tolist()) if node not in self._rows]
+        if missing:
+            self._rows.update(zip(missing, geodesic_distances(self.graph, missing), strict=True))
+        rows = np.array([self._rows[node] for node in nodes.tolist()])
+        rows = rows.reshape(len(nodes), self.graph.shape[0])
+        return rows[0] if np.ndim(sources) == 0 else rows
 
 
 def shortest_path_tree(graph: sparse.csr_matrix, source: int) -> tuple[np.ndarray, np.ndarray]:

@@ -1152,6 +1152,7 @@ def choose_body_tips(
     up: np.ndarray,
     min_separation: float = 0.35,
     max_hand_thickness: float = HAND_MAX_THICKNESS,
+    distances: np.ndarray | None = None,
 ) -> tuple[dict[str, object], np.ndarray, np.ndarray, float]:
     """Pick and name the five tips (head, hands, feet) among HKS candidates.
 
@@ -1189,6 +1190,8 @@ def choose_body_tips(
     max_hand_thickness : float
         Share of the head's thickness (``tip_thickness``) from which a
         candidate is no hand; ``inf`` turns the rule off.
+    distances : (c, w) float, optional
+        Geodesic distances from each candidate, if already computed.
 
     Returns
     -------
@@ -1201,7 +1204,7 @@ def choose_body_tips(
     confidence : float
     """
     cand = np.asarray(candidates, dtype=np.int64)
-    d = csgraph.dijkstra(graph, directed=False, indices=cand)
+    d = csgraph.dijkstra(graph, directed=False, indices=cand) if distances is None else distances
     pair = d[:, cand]
     height = points[cand] @ up
     apart = lambda i, chosen: all(pair[i, j] >= min_separation for j in chosen)  # noqa: E731

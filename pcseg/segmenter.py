@@ -19,7 +19,7 @@ from scipy.spatial import cKDTree
 from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
 from .frame import perpendicular_unit, up_rotation
-from .geodesic import geodesic_distances, geodesic_graph, largest_components
+from .geodesic import DistanceMemo, geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
     HAND_REFINE_LIMIT,
@@ -247,8 +247,11 @@ class Segmenter:
         component = largest_components(graph, min_share=0.0)
         alive = component == 0
         persistence = [len(t) / len(feats.times) for t in feats.candidate_times]
+        distances = DistanceMemo(graph)
         if prepared.diagnostics.get("up_guessed") == "longest_axis":
-            upright = _upright_axis(prepared, graph, alive, feats.candidates, persistence)
+            upright = _upright_axis(
+                prepared, graph, alive, feats.candidates, persistence, distances
+            )
             if upright != prepared.up_axis:
                 log.warning(
                     "the head stands over the feet better with %s up than with %s; taking %s",
@@ -283,6 +286,7 @@ class Segmenter:
             override,
             diagnostics,
             self.torso_cut,
+            distances,
         )
         labels_w, canonical, confidence = result
         labels = np.full(prepared.n_input, BACKGROUND, dtype=np.int64)
@@ -322,14 +326,26 @@ def segment(points: np.ndarray, faces: np.ndarray | None = None, **params) -> Se
 
 
 def _locate_and_peel(
-    work, graph, alive, candidates, persistence, override, diagnostics, torso_cut="sections"
+    work,
+    graph,
+    alive,
+    candidates,
+    persistence,
+    override,
+    diagnostics,
+    torso_cut="sections",
+    distances=None,
 ):
-    """Landmarks and labels on the working points; returns (labels (w,), landmarks, confidence)."""
+    """Landmarks and labels on the working points; returns (labels (w,), landmarks, confidence).
+
+    ``distances``, a ``DistanceMemo`` of ``graph``, holds those already
+    computed for the tips' choice.
+    """
     tree = cKDTree(work)
     nearest = lambda xyz: int(tree.query(xyz)[1])  # noqa: E731
     confidence: dict[str, float] = {}
     roles, tips, tip_d, role_conf = _choose_tips(
-        work, graph, alive, candidates, persistence, diagnostics
+        work, graph, alive, candidates, persistence, diagnostics, distances=distances
     )
     # a hand's tip stays on the hand (a farther "extremity" is its forearm,
     # when the hand rests on the body)
@@ -1129,16 +1145,23 @@ def _spilled_confinement(graph, hands, rings, spilled_elbows):
     return inside
 
 
-def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=True):
+def _choose_tips(
+    work, graph, alive, candidates, persistence, diagnostics, warn=True, distances=None
+):
     """``choose_body_tips`` on the live candidates, with the far points if HKS missed a tip.
 
     Returns its (roles, tips (5,), distances (5, w), confidence); ``warn``
     logs the fallbacks taken (they are in ``diagnostics`` either way).
+    ``distances`` is a ``DistanceMemo`` of ``graph`` to reuse (the choice
+    is made once per up axis tried).
     """
     warning = log.warning if warn else log.debug
+    distances = DistanceMemo(graph) if distances is None else distances
     pool, persistence = _live_candidates(work, candidates, persistence, alive)
     try:
-        roles, tips, tip_d, role_conf = choose_body_tips(work, graph, pool, persistence, UP)
+        roles, tips, tip_d, role_conf = choose_body_tips(
+            work, graph, pool, persistence, UP, distances=distances(pool)
+        )
         # the legs are alike, so the feet lie alike far from the head
         # (contacts only shorten paths): a much nearer "foot" is a buttock
         # or a knee that took the place of a foot HKS missed
@@ -1146,16 +1169,18 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=
         if from_head.min() < FOOT_SYMMETRY * from_head.max():
             raise ValueError("one foot lies much nearer the head than the other")
     except ValueError as reason:  # HKS missed a tip: add geodesic far points to the pool
-        extra = _geodesic_far_points(graph, alive, 8)
+        extra = _geodesic_far_points(distances, alive, 8)
         diagnostics["extremity_fallback"] = str(reason)
         warning("HKS candidates: %s; adding geodesic far points", reason)
+        wider = np.concatenate([pool, extra])
         try:
             roles, tips, tip_d, role_conf = choose_body_tips(
                 work,
                 graph,
-                np.concatenate([pool, extra]),
+                wider,
                 np.concatenate([persistence, np.ones(len(extra))]),
                 UP,
+                distances=distances(wider),
             )
         except ValueError:
             # two slim candidates can be one hand (fingertips and wrist)
@@ -1165,7 +1190,13 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=
             diagnostics["extremity_fallback"] += "; hands of any thickness"
             try:
                 roles, tips, tip_d, role_conf = choose_body_tips(
-                    work, graph, pool, persistence, UP, max_hand_thickness=np.inf
+                    work,
+                    graph,
+                    pool,
+                    persistence,
+                    UP,
+                    max_hand_thickness=np.inf,
+                    distances=distances(pool),
                 )
             except ValueError:
                 raise InputError(
@@ -1174,7 +1205,7 @@ def _choose_tips(work, graph, alive, candidates, persistence, diagnostics, warn=
     return roles, tips, tip_d, role_conf
 
 
-def _upright_axis(prepared, graph, alive, candidates, persistence):
+def _upright_axis(prepared, graph, alive, candidates, persistence, distances):
     """The guessed up axis, or another along which the head stands better over the feet.
 
     A crouching body can be deeper than it is tall, and its longest extent
@@ -1182,7 +1213,8 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
     tips are chosen again (as ``_choose_tips`` chooses them, with its
     fallbacks) with each axis as up, and the axis kept under which the
     head is most nearly above the feet (``head_over_feet``), if that is at
-    least ``UPRIGHT``; otherwise the guess stands. An axis under which a
+    least ``UPRIGHT``; otherwise the guess stands (``distances``, a
+    ``DistanceMemo`` of ``graph``, serves every axis). An axis under which a
     foot lies no farther from the head than a hand (geodesic) does not
     count: the legs are longer than the arms, and contacts shorten both.
     (A heavy squat deeper than tall, under its longest extent, passed at
@@ -1199,7 +1231,7 @@ def _upright_axis(prepared, graph, alive, candidates, persistence):
         work = prepared.working_points @ prepared.rotation @ up_rotation(axis).T
         try:  # the tips as the segmentation would choose them, fallbacks and all
             roles, tips, tip_d, _ = _choose_tips(
-                work, graph, alive, candidates, persistence, {}, warn=False
+                work, graph, alive, candidates, persistence, {}, False, distances
             )
         except InputError:
             return -1.0
@@ -1245,15 +1277,18 @@ def _anchor(work, tree, key, xyz, nearest):
     return anchor_ring(work, xyz, tree)
 
 
-def _geodesic_far_points(graph, alive, n):
-    """``n`` nodes by farthest-point sampling in the geodesic metric; (n,) int."""
+def _geodesic_far_points(distances, alive, n):
+    """``n`` nodes by farthest-point sampling in the geodesic metric; (n,) int.
+
+    ``distances`` is a ``DistanceMemo`` of the graph.
+    """
     start = int(np.flatnonzero(alive)[0])
-    d = geodesic_distances(graph, start)
+    d = distances(start)
     chosen = []
     far = np.where(alive & np.isfinite(d), d, -1)
     for _ in range(n):
         node = int(np.argmax(far))
         chosen.append(node)
-        d_new = geodesic_distances(graph, node)
+        d_new = distances(node)
         far = np.minimum(far, np.where(np.isfinite(d_new), d_new, -1))
     return np.asarray(chosen, dtype=np.int64)

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from pcseg.geodesic import (
+    DistanceMemo,
     estimate_normals,
     geodesic_distances,
     geodesic_graph,
@@ -119,3 +120,19 @@ def test_small_components_are_flagged():
     pts = np.vstack([cylinder(length=0.5), cylinder(length=0.02, centre=(2.0, 2.0))])
     comp = largest_components(geodesic_graph(pts), min_share=0.05)
     assert (comp == -1).sum() > 0 and (comp == 0).sum() > 0.9 * len(pts)
+
+
+def test_distance_memo_gives_the_distances_of_each_source_and_keeps_them():
+    graph = geodesic_graph(cylinder(length=0.4))
+    memo = DistanceMemo(graph)
+    sources = [7, 300, 7, 1200]
+    rows = memo(sources)
+    assert rows.shape == (4, graph.shape[0])
+    assert np.array_equal(rows, geodesic_distances(graph, sources))
+    assert np.array_equal(memo(300), geodesic_distances(graph, 300))
+    # a source seen before is served from what is kept: the graph is not
+    # walked again (here, a graph twice as long would give other distances)
+    memo.graph = graph * 2.0
+    assert np.array_equal(memo(np.array([1200, 7])), rows[[3, 0]])
+    assert np.allclose(memo(5), 2.0 * geodesic_distances(graph, 5))
+    assert memo([]).shape == (0, graph.shape[0])

@@ -716,6 +716,24 @@ def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
     assert tips[roles["head"]] == head
 
 
+def test_tips_chosen_from_given_distances_are_those_chosen_from_the_graph(t_pose):
+    points, graph = t_pose
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    candidates = np.array(
+        [
+            near(xyz)
+            for xyz in ([0, 0, 1.8], [-0.12, 0, 0], [0.12, 0, 0], [-0.8, 0, 1.4], [0.8, 0, 1.4])
+        ]
+    )
+    persistence = np.ones(5)
+    own = choose_body_tips(points, graph, candidates, persistence, UP)
+    given = choose_body_tips(
+        points, graph, candidates, persistence, UP, distances=geodesic_distances(graph, candidates)
+    )
+    assert own[0] == given[0] and np.array_equal(own[1], given[1])
+    assert np.array_equal(own[2], given[2]) and own[3] == given[3]
+
+
 def test_a_raised_hand_above_the_head_leaves_it_the_head_not_a_thicker_seat():
     # a heavy body with its left arm raised: the hand is the highest
     # candidate and slim, and the seat of the torso is thicker than the
