@@ -155,6 +155,27 @@ HAND_ON_THE_WAY = {"beyond": 0.1, "slack": 0.05}
 #: arms, the hands against the upper arms), the shoulders once taken for
 #: the hands of seated bodies at 0.26-0.32.
 HAND_MIN_REACH = 1.0 / 3.0
+#: a candidate whose rings part into two tubes is a bend of a limb, no hand:
+#: an elbow held out (hands on the hips) or a knee. The rings from
+#: ``rings[0]`` metres on (past half an arm's girth) to ``rings[1]`` hold
+#: two pieces, the smaller at least ``pieces`` of the larger and neither
+#: more than ``growth`` times the nodes of the tip's cap (the rings
+#: ``cap`` metres away), on ``run`` rings in a row: a tube keeps its
+#: girth, while a hand pressed on a hip spreads its rings over the hip.
+#: One of the tubes leads no nearer the head than ``toward`` of the ring's
+#: distance: held hands part into two forearms as well, and both lead back
+#: towards the head.
+#: Of the HKS candidates on 770 development scans, within 10 cm of a true
+#: hand 7 of 1,489 are bent (all seated, a hand on the thigh), within 10 cm
+#: of the elbows of hands on hips 129 of 147.
+BENT_TIP = {
+    "rings": (0.16, 0.30),
+    "run": 4,
+    "pieces": 0.4,
+    "growth": 1.5,
+    "cap": (0.04, 0.08),
+    "toward": 0.5,
+}
 #: an underarm lower than this share of the perineum-to-neck axis is not at
 #: the shoulder: the hand's rings spilled at a contact (a hand on the knee).
 MIN_UNDERARM_HEIGHT = 0.5
@@ -1174,7 +1195,9 @@ def choose_body_tips(
       shoulder) is none, nor one on the way from the head to a farther
       one. Candidates nearly as thick as the head (``max_hand_thickness``)
       are no hands while two others are left: the buttock of a squat, the
-      crotch of a seated person.
+      crotch of a seated person. Nor are bends (``bent_tip``: an elbow held
+      out, whose hand rests on the hip), while two hands apart are left
+      without them.
 
     Parameters
     ----------
@@ -1245,12 +1268,25 @@ def choose_body_tips(
     ends = [i for i in handy if not any(_on_the_way(from_head, pair, i, j) for j in handy)]
     if len([i for i in ends if i != head]) >= 2:
         handy = ends
-    hands: list[int] = []
-    for threshold in HAND_TIERS:
-        pool = [i for i in handy if i != head and persistence[i] >= threshold and i not in hands]
-        for i in sorted(pool, key=lambda i: -from_head[i]):
-            if len(hands) < 2 and apart(i, hands + [head]):
+    bent: dict[int, bool] = {}  # tested only on the candidates about to be taken
+
+    def pick(skip_bends: bool) -> list[int]:
+        hands: list[int] = []
+        for threshold in HAND_TIERS:
+            pool = [
+                i for i in handy if i != head and persistence[i] >= threshold and i not in hands
+            ]
+            for i in sorted(pool, key=lambda i: -from_head[i]):
+                if len(hands) == 2 or not apart(i, hands + [head]):
+                    continue
+                if skip_bends and bent.setdefault(i, bent_tip(graph, d[i], d[head])):
+                    continue
                 hands.append(i)
+        return hands
+
+    hands = pick(skip_bends=True)
+    if len(hands) < 2:
+        hands = pick(skip_bends=False)
     if len(hands) < 2:
         raise ValueError("fewer than five separate tips among the candidates")
     chosen = [head, *hands, *feet]
@@ -1261,6 +1297,52 @@ def choose_body_tips(
     confidence = float(np.clip(min(margin / 0.3, gap / 0.2), 0.0, 1.0))
     roles = {"head": 0, "hands": (1, 2), "feet": (3, 4)}
     return roles, cand[chosen], d[chosen], confidence
+
+
+def bent_tip(
+    graph: sparse.csr_matrix, distance: np.ndarray, d_head: np.ndarray, min_nodes: int = 5
+) -> bool:
+    """Whether a tip's rings part into two tubes: the bend of a limb, not its end (``BENT_TIP``).
+
+    Parameters
+    ----------
+    graph : (w, w) sparse matrix
+    distance : (w,) float
+        Geodesic distance from the tip.
+    d_head : (w,) float
+        Geodesic distance from the head.
+    min_nodes : int
+        Smaller pieces of a ring are ignored.
+
+    Returns
+    -------
+    bent : bool
+    """
+
+    def pieces(at: float) -> list[np.ndarray]:
+        band = np.flatnonzero(np.abs(distance - at) < RING_STEP)
+        if len(band) < min_nodes:
+            return []
+        return [nodes for nodes in _band_pieces(graph, band) if len(nodes) >= min_nodes]
+
+    tip_from_head = d_head[int(np.argmin(distance))]
+    lo, hi = BENT_TIP["cap"]
+    cap = np.median([sum(map(len, pieces(at))) for at in np.arange(lo, hi + 1e-9, RING_STEP)])
+    run = 0
+    lo, hi = BENT_TIP["rings"]
+    for at in np.arange(lo, hi + 1e-9, RING_STEP):
+        ring = pieces(at)
+        two_tubes = (
+            len(ring) >= 2
+            and len(ring[1]) >= BENT_TIP["pieces"] * len(ring[0])
+            and len(ring[0]) <= BENT_TIP["growth"] * cap
+            and min(tip_from_head - np.median(d_head[nodes]) for nodes in ring[:2])
+            < BENT_TIP["toward"] * at
+        )
+        run = run + 1 if two_tubes else 0
+        if run >= BENT_TIP["run"]:
+            return True
+    return False
 
 
 def _on_the_way(from_head: np.ndarray, pair: np.ndarray, i: int, j: int) -> bool:

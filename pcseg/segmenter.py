@@ -122,6 +122,12 @@ MIN_ELBOW_OFFSET = 0.15
 #: metres between the user's two hands below which they are held together
 #: (the true tips of held hands lie 2-4 cm apart; free hands far more)
 USER_HELD_GAP = 0.1
+#: crossed arms hold both hands before the chest, over the other arm: above
+#: this share of the height from the perineum to the neck (0.57-0.78 on 770
+#: development scans, true landmarks). Hands on the hips, at 0.16-0.30,
+#: spill their rings over the hips, past the midline on heavy bodies, and
+#: their forearms seem to run across.
+CROSSED_HANDS_RISE = 0.45
 #: metres from the other hand's tip within which the head's arm branch
 #: holds no elbow: crossed arms' hand grasps the other upper arm, and the
 #: branch down that arm turns onto the hand
@@ -982,7 +988,8 @@ def _arms_named_by_forearms(
     The arms were named by their roots' sides. With the arms crossed, each
     hand's rings spill onto the other arm's root, so both names are wrong;
     the forearms still run to their own elbows' sides, and the two hands
-    (``named`` and ``positions`` of ``fp1``, ``fp4``) swap, if ``may_swap``.
+    (``named`` and ``positions`` of ``fp1``, ``fp4``) swap, if ``may_swap``
+    and both hands are held before the chest (``CROSSED_HANDS_RISE``).
     The roots keep naming the shoulders (underarms, armholes, branches).
 
     Held hands leave one tip for both, and the other "hand" is the next tip
@@ -1010,7 +1017,11 @@ def _arms_named_by_forearms(
             positions[near_key] = work[far_tip].copy()
         return False, {far_key: far_tip, near_key: far_tip}, {near_key: elbow}
     crossed = False
-    if may_swap:
+    rise = [
+        (positions[key] - positions["fp11"]) @ UP / ((positions["fp13"] - positions["fp11"]) @ UP)
+        for key in TIPS["arm"]
+    ]
+    if may_swap and min(rise) >= CROSSED_HANDS_RISE:
         sides = [
             forearm_side(
                 work,

@@ -11,6 +11,7 @@ from pcseg.landmarks import (
     JOINT_SHARE,
     arm_branches,
     arm_joint,
+    bent_tip,
     choose_body_tips,
     distal_axis_point,
     elbow_at_reach,
@@ -714,6 +715,45 @@ def test_a_bulge_as_thick_as_the_head_is_no_hand(t_pose):
     roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
     assert sorted(tips[list(roles["hands"])]) == sorted(hands)
     assert tips[roles["head"]] == head
+
+
+def _bent_at(body, xyz):
+    points, graph = body
+    tip = int(np.argmin(np.linalg.norm(points - np.asarray(xyz), axis=1)))
+    d_head = geodesic_distances(graph, int(np.argmax(points[:, 2])))
+    return bent_tip(graph, geodesic_distances(graph, tip), d_head)
+
+
+def test_an_elbow_held_out_is_bent_and_the_ends_of_the_limbs_are_not(hands_on_hips, t_pose):
+    head_and_feet = [[0, 0, 1.8], [-0.12, 0, 0], [0.12, 0, 0]]
+    for xyz in head_and_feet + [[-0.17, 0, 0.98], [0.17, 0, 0.98]]:  # hands on the hips
+        assert not _bent_at(hands_on_hips, xyz), xyz
+    for xyz in head_and_feet + [[-0.8, 0, 1.4], [0.8, 0, 1.4]]:  # hands held out
+        assert not _bent_at(t_pose, xyz), xyz
+    for elbow in ([-0.47, 0, 1.18], [0.47, 0, 1.18]):
+        assert _bent_at(hands_on_hips, elbow), elbow
+    # held hands part into two forearms too, but both lead back to the head
+    points = _working_set(HANDS_HELD, 6)
+    held = (points, geodesic_graph(points))
+    assert not _bent_at(held, [0.0, -0.33, 0.98])
+    assert _bent_at(held, [-0.28, -0.06, 1.1])
+
+
+def test_elbows_held_out_found_at_more_diffusion_times_are_no_hands(hands_on_hips):
+    # the elbows of hands on the hips stick out, and HKS finds them at more
+    # diffusion times than the hands; they were taken for the hands
+    points, graph = hands_on_hips
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    head, feet = near([0, 0, 1.8]), [near([-0.12, 0, 0]), near([0.12, 0, 0])]
+    elbows = [near([-0.47, 0, 1.18]), near([0.47, 0, 1.18])]
+    hands = [near([-0.17, 0, 0.98]), near([0.17, 0, 0.98])]
+    candidates = np.array([head, *feet, *elbows, *hands])
+    persistence = np.array([1.0, 1.0, 1.0, 0.625, 0.625, 0.25, 0.25])
+    roles, tips, _, _ = choose_body_tips(points, graph, candidates, persistence, UP)
+    assert sorted(tips[list(roles["hands"])]) == sorted(hands)
+    # with no other candidates left, the bends are taken all the same
+    roles, tips, _, _ = choose_body_tips(points, graph, candidates[:5], persistence[:5], UP)
+    assert sorted(tips[list(roles["hands"])]) == sorted(elbows)
 
 
 def test_tips_chosen_from_given_distances_are_those_chosen_from_the_graph(t_pose):

@@ -251,6 +251,22 @@ def test_heavy_arms_pressed_to_the_sides_keep_their_upper_arms():
     assert np.mean(fit.labels_ == case.labels) > 0.88  # 0.904; 0.835 before
 
 
+def test_hands_on_the_hips_of_a_heavy_body_are_the_hands_on_their_own_sides():
+    # the left elbow, held out and found at more diffusion times than the
+    # hand, was taken for the left hand (0.26 of stature off); with the
+    # hands found, their rings spilled over the hips past the midline and
+    # the forearms seemed to cross (seed 37373 case_059)
+    shape = {"sex": "female", "girth": 1.28}
+    case = data_synth.generate_case(
+        "hands_on_hips", 104354273, units="mm", up="y", n_cameras=6, shape=shape
+    )
+    fit = Segmenter().fit(case.points)
+    stature = case.meta["stature_m"] * 1000
+    for key in ("fp1", "fp4"):  # 0.03 of stature each
+        assert np.linalg.norm(fit.landmarks_[key] - case.landmarks[key]) < 0.08 * stature, key
+    assert not fit.diagnostics_["arms_crossed"]
+
+
 def test_a_candidate_cut_off_the_body_by_creases_stands_on_its_nearest_node():
     # nodes 0-2 are the body, 3 a toe's tip parted from it, 4 a speck far off
     work = np.array([[0.0, 0, 0], [0.02, 0, 0], [0.04, 0, 0], [0.07, 0, 0], [0.5, 0, 0]])
