@@ -48,8 +48,14 @@ __all__ = [
     "split_head",
     "split_torso_by_sections",
     "fill_unlabelled",
+    "merge_stray_pieces",
     "LIMB_AND_TORSO_ORDER",
 ]
+
+#: a part's piece cut off from its main piece, at most this share of the
+#: part, goes to the part round it (the planes and tubes cutting the parts
+#: leave such crumbs: a patch of chest labelled upper arm)
+STRAY_PIECE_SHARE = 0.25
 
 #: parts cut by eq. 14 before the head/upper-torso split, in Table 2 order.
 LIMB_AND_TORSO_ORDER = (1, 2, 3, 4, 5, 6, 7, 8, 9)
@@ -358,6 +364,72 @@ def fill_unlabelled(
     _, idx = cKDTree(points[known]).query(points[todo], k=k)
     votes = labels[known][np.atleast_2d(idx.T).T.reshape(int(todo.sum()), k)]
     labels[todo] = [np.bincount(v).argmax() for v in votes]
+    return labels
+
+
+def merge_stray_pieces(
+    graph: sparse.csr_matrix,
+    labels: np.ndarray,
+    max_share: float = STRAY_PIECE_SHARE,
+    max_passes: int = 3,
+) -> np.ndarray:
+    """Give each part's stray pieces to the part round them.
+
+    A part is one piece of surface. Where a part's nodes fall apart in
+    ``graph`` into several pieces, every piece other than the largest that
+    holds at most ``max_share`` of the part's nodes takes the label most of
+    its edges to other parts lead to. Background (0) neither gives nor
+    takes. Repeated (a merged piece can join a neighbour's stray piece to
+    its main one) until nothing changes, at most ``max_passes`` times.
+
+    Parameters
+    ----------
+    graph : (w, w) sparse matrix
+        Surface graph (its edges only are read).
+    labels : (w,) int
+    max_share : float
+    max_passes : int
+
+    Returns
+    -------
+    labels : (w,) int64
+        A copy with the stray pieces merged.
+    """
+    labels = np.asarray(labels, dtype=np.int64).copy()
+    edges = sparse.coo_matrix(graph)
+    rows, cols = edges.row, edges.col
+    n_nodes = len(labels)
+    for _ in range(max_passes):
+        same = (labels[rows] == labels[cols]) & (labels[rows] != BACKGROUND)
+        n_pieces, piece = csgraph.connected_components(
+            sparse.coo_matrix(
+                (np.ones(int(same.sum())), (rows[same], cols[same])), shape=(n_nodes, n_nodes)
+            ),
+            directed=False,
+        )
+        piece_size = np.bincount(piece, minlength=n_pieces)
+        piece_part = np.zeros(n_pieces, dtype=np.int64)
+        piece_part[piece] = labels
+        part_size = np.bincount(labels)
+        stray = np.zeros(n_pieces, dtype=bool)
+        for part in np.unique(piece_part[piece_part != BACKGROUND]):
+            own = np.flatnonzero(piece_part == part)
+            main = own[np.argmax(piece_size[own])]
+            stray[own] = (own != main) & (piece_size[own] <= max_share * part_size[part])
+        crossing = (
+            stray[piece[rows]] & (labels[cols] != labels[rows]) & (labels[cols] != BACKGROUND)
+        )
+        if not crossing.any():
+            break
+        votes = sparse.coo_matrix(
+            (np.ones(int(crossing.sum())), (piece[rows[crossing]], labels[cols[crossing]])),
+            shape=(n_pieces, int(labels.max()) + 1),
+        ).tocsr()
+        voted = np.flatnonzero(votes.getnnz(axis=1))
+        winner = np.asarray(votes[voted].argmax(axis=1)).ravel()
+        new_part = piece_part.copy()
+        new_part[voted] = winner
+        labels = new_part[piece]
     return labels
 
 

@@ -64,6 +64,7 @@ from .peel import (
     detour,
     fill_unlabelled,
     keep_to_tube,
+    merge_stray_pieces,
     peel_parts,
     split_head,
     split_held_hands,
@@ -784,6 +785,8 @@ def _locate_and_peel(
             rings["fp13"] = neck_ring
         split_head(graph, rings, np.array([head_top]), labels, remaining)
     labels = fill_unlabelled(work, labels)
+    # and each part is one piece: the crumbs the cuts left go to the part round them
+    labels = merge_stray_pieces(graph, labels)
     positions.update(reported)
     diagnostics["head_top"] = work[head_top].tolist()
     return (

@@ -561,3 +561,37 @@ def test_held_hands_are_shared_by_side_round_their_tip():
     labels = np.array([3, 3, 3, 3, 3, 2])
     split_held_hands(points, labels, np.zeros(3), np.array([1.0, 0, 0]))
     assert labels.tolist() == [1, 1, 3, 3, 3, 2]
+
+
+def _chain_graph(n):
+    """A path graph of ``n`` nodes, 1 cm edges."""
+    rows = np.arange(n - 1)
+    edges = sparse.coo_matrix((np.full(n - 1, STEP), (rows, rows + 1)), shape=(n, n))
+    return (edges + edges.T).tocsr()
+
+
+def test_a_part_s_stray_piece_goes_to_the_part_round_it():
+    from pcseg.peel import merge_stray_pieces
+
+    # a chain: 10 nodes of torso (10) holding a crumb of 2 upper-arm nodes,
+    # then the upper arm itself (8 nodes of 2), then a dead node
+    labels = np.array([10] * 4 + [2, 2] + [10] * 4 + [2] * 8 + [0])
+    merged = merge_stray_pieces(_chain_graph(len(labels)), labels)
+    assert merged.tolist() == [10] * 10 + [2] * 8 + [0]
+    assert labels[4] == 2  # the input is not written
+
+
+def test_a_large_second_piece_is_kept_and_background_never_takes_or_gives():
+    from pcseg.peel import merge_stray_pieces
+
+    # the arm's second piece holds 4 of its 10 nodes (over a quarter): kept;
+    # a crumb of foot (5) with only background beside it keeps its label
+    labels = np.array([2] * 6 + [10] * 3 + [2] * 4 + [0, 0, 5, 0] + [5] * 5)
+    graph = _chain_graph(len(labels))
+    merged = merge_stray_pieces(graph, labels)
+    assert merged.tolist() == labels.tolist()
+    # allowed up to one half, the piece of 4 joins the torso, its one
+    # labelled neighbour (background beside it has no vote)
+    merged = merge_stray_pieces(graph, labels, max_share=0.5)
+    assert merged[9:13].tolist() == [10] * 4
+    assert merged[13:].tolist() == labels[13:].tolist()
