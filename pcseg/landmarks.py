@@ -829,6 +829,7 @@ def perineum_node(
     tolerance: float = 0.03,
     hips: tuple | None = None,
     d_head: np.ndarray | None = None,
+    floors: tuple[float, float] | None = None,
 ) -> int:
     """The crotch: where the two feet's wavefronts meet, at its lowest.
 
@@ -853,13 +854,22 @@ def perineum_node(
         Centres of the two legs' root rings; the perineum lies between them.
     d_head : (w,) float, optional
         Geodesic distances from the top of the head.
+    floors : two floats, optional
+        Metres from the left and the right foot within which no point is
+        the crotch (the legs' root floors: thighs pressed together join
+        below the crotch, and the feet's wavefronts meet there first).
 
     Returns
     -------
     node : int
     """
     finite = np.isfinite(d_left) & np.isfinite(d_right)
-    torso = finite & (d_left >= 0.9 * root_left) & (d_right >= 0.9 * root_right)
+    floor_left, floor_right = floors if floors is not None else (0.0, 0.0)
+    torso = (
+        finite
+        & (d_left >= max(0.9 * root_left, floor_left))
+        & (d_right >= max(0.9 * root_right, floor_right))
+    )
     if d_head is not None:  # not up at the neck
         toes = 0.5 * (
             d_head[np.argmin(np.where(finite, d_left, np.inf))]

@@ -83,7 +83,9 @@ LEG_ROOT_REACH = 0.8
 #: sought: free legs meet the torso at 0.48-0.57 of it on dev44 (the torso's
 #: first points at 0.50-0.57), thighs pressed together spread the rings at
 #: 0.41-0.47 (geodesic lengths hold in every posture; contacts between the
-#: thighs do not shorten the way from the foot to the head)
+#: thighs do not shorten the way from the foot to the head); nor is the
+#: crotch (the true one lies at 0.48-0.59 of it, standing, on 8888; where
+#: thighs pressed together put it 9-14 cm low, at 0.41-0.45)
 LEG_HEAD_SHARE = 0.46
 #: toes-to-knee share of the toes-to-crown geodesic distance, for a straight
 #: leg: 0.327 (median 0.3266, mean 0.3276, sd 0.0067) over 160 straight
@@ -418,6 +420,8 @@ def _locate_and_peel(
         positions[joint_key] = prof.joint
         confidence[joint_key] = confidence[tip_key] * (1.0 if prof.joint_from_bend else 0.7)
     legs = named["fp7"], named["fp9"]
+    # (no nearer a foot than its leg's root floor: thighs pressed together
+    # join below the crotch, and the feet's wavefronts meet there first)
     per = perineum_node(
         work,
         distances[legs[0].tip],
@@ -427,6 +431,7 @@ def _locate_and_peel(
         UP,
         hips=(legs[0].root_centre, legs[1].root_centre),
         d_head=distances[head_top],
+        floors=(leg_floor[legs[0].tip], leg_floor[legs[1].tip]),
     )
     positions["fp11"] = work[per]
     confidence["fp11"] = min(confidence["fp7"], confidence["fp9"])

@@ -37,6 +37,7 @@ from pcseg.landmarks import (
     waist_centre,
 )
 from pcseg.prepare import prepare_scan
+from pcseg.segmenter import LEG_HEAD_SHARE
 from tests.shapes import SEGMENTS, capsule_surface
 
 UP = np.array([0.0, 0.0, 1.0])
@@ -181,6 +182,27 @@ def test_the_crotch_is_never_up_at_the_neck():
     assert perineum_node(points, d_left, d_right, 0.6, 0.6, UP, hips=hips) == 4
     node = perineum_node(points, d_left, d_right, 0.6, 0.6, UP, hips=hips, d_head=d_head)
     assert points[node][2] < 1.2
+
+
+def test_thighs_pressed_together_have_their_crotch_at_the_torso_not_where_they_part():
+    # the thighs touch from the torso's bottom (z = 0.8) down to z = 0.4:
+    # the feet's wavefronts meet first at the bottom of the contact
+    legs = [((s * 0.055, 0, 0.9), (s * 0.08, 0, 0.08), 0.07) for s in (-1, 1)]
+    points = _working_set(SEGMENTS[:3] + legs + SEGMENTS[5:], 7)
+    graph = geodesic_graph(points)
+    feet = [
+        int(np.argmin(np.where(side, points[:, 2], np.inf)))
+        for side in (points[:, 0] < 0, points[:, 0] > 0)
+    ]
+    d_left, d_right = (geodesic_distances(graph, f) for f in feet)
+    crown = int(np.argmax(points[:, 2]))
+    d_head = geodesic_distances(graph, crown)
+    low = perineum_node(points, d_left, d_right, 0.6, 0.6, UP, d_head=d_head)
+    assert points[low][2] < 0.6
+    # no nearer a foot than its leg's root floor, the crotch is the torso's bottom
+    floors = (LEG_HEAD_SHARE * d_left[crown], LEG_HEAD_SHARE * d_right[crown])
+    node = perineum_node(points, d_left, d_right, 0.6, 0.6, UP, d_head=d_head, floors=floors)
+    assert np.linalg.norm(points[node] - np.array([0.0, 0.0, 0.8])) < 0.06, points[node]
 
 
 def _squatting_leg(side):
