@@ -1690,21 +1690,24 @@ def elbow_on_branch(
     span : int
         Axis points either side over which the bend is measured.
     tolerance : float
-        The branch's end is the elbow only if its distance from the hand lies
-        within ``tolerance`` and ``1 / tolerance`` times ``reach`` (else the
-        branch ran down the whole arm, or stopped at the shoulder).
+        A bend or the branch's end is the elbow only if its distance from the
+        hand lies within ``tolerance`` and ``1 / tolerance`` times ``reach``
+        (else the branch ran down the whole arm, or stopped at the shoulder).
 
     Returns
     -------
     elbow : (3,) float or None
-        The bend (turning by more than ``BEND_THRESHOLD``) if there is one,
+        The sharpest bend (turning by more than ``BEND_THRESHOLD``) of the
+        axis points whose hand distance lies in that window (where a hand
+        rests on a thigh the branch turns onto it at the wrist: no elbow),
         else the plausible end, else None.
     """
+    plausible = (tolerance * reach <= hand_distance) & (hand_distance <= reach / tolerance)
     if len(axis) > 2 * span:
-        angles = np.nan_to_num(bend_angles(axis, span), nan=0.0)
+        angles = np.where(plausible, np.nan_to_num(bend_angles(axis, span), nan=0.0), 0.0)
         if angles.max() > BEND_THRESHOLD:
             return axis[int(np.argmax(angles))].copy()
-    if len(axis) >= 3 and tolerance * reach <= hand_distance[-1] <= reach / tolerance:
+    if len(axis) >= 3 and plausible[-1]:
         return axis[-1].copy()
     return None
 

@@ -675,6 +675,21 @@ def test_the_head_s_arm_branch_bends_at_the_elbow_of_a_hand_on_the_hip(hands_on_
         assert np.linalg.norm(elbow - [sign * 0.42, 0, 1.18]) < 0.06, (sign, elbow)
 
 
+def test_a_branch_s_turn_at_the_wrist_is_no_elbow():
+    # a sitting arm: down the upper arm, a 40 degree bend at the elbow
+    # (z 1.1), down the forearm, and a sharp turn forward at the wrist onto
+    # the thigh, a hand's length from the tip
+    upper = np.column_stack([np.full(12, 0.2), np.zeros(12), np.linspace(1.4, 1.1, 12)])
+    step = np.linspace(0.025, 0.25, 10)[:, None]
+    forearm = upper[-1] + step * [0.0, np.sin(np.radians(40)), -np.cos(np.radians(40))]
+    hand = forearm[-1] + np.linspace(0.025, 0.1, 4)[:, None] * [0.0, 1.0, 0.0]
+    axis = np.vstack([upper, forearm, hand])
+    lengths = np.r_[0.0, np.cumsum(np.linalg.norm(np.diff(axis, axis=0), axis=1))]
+    hand_distance = lengths[-1] - lengths + 0.08
+    elbow = elbow_on_branch(axis, hand_distance, 0.35)
+    assert np.linalg.norm(elbow - upper[-1]) < 0.05, elbow
+
+
 def test_a_straight_branch_gives_its_end_as_elbow_only_at_a_forearm_s_reach():
     axis = np.column_stack([np.full(20, 0.2), np.zeros(20), np.linspace(1.4, 1.02, 20)])
     hand_distance = np.linspace(0.7, 0.3, 20)
