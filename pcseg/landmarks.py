@@ -81,6 +81,7 @@ __all__ = [
     "underside_underarm",
     "elbow_at_reach",
     "FOREARM_SHARE",
+    "HANGING_ARM",
     "TORSO_SHARE",
     "HAND_REFINE_LIMIT",
     "HAND_MAX_THICKNESS",

@@ -43,6 +43,7 @@ __all__ = [
     "thigh_top_plane",
     "split_limb_at_joint",
     "keep_to_tube",
+    "share_by_own_tube",
     "peel",
     "peel_parts",
     "split_head",
@@ -90,6 +91,15 @@ THIGH_TOP_REACH = 2.5
 #: other thigh's flesh. (dev44 squats: of the thigh's nodes 1.5 times the
 #: median or more out, 345 are torso and 51 thigh.)
 THIGH_TUBE = 1.5
+
+#: an upper arm resting on the torso (hanging, or crossed) is the tube this
+#: many times its nodes' median distance round its own principal axis
+#: (``share_by_own_tube``): where it touches the torso, the crease lies
+#: there. Simulated on the final labels of six development sets (ee7a5a3),
+#: each set's mIoU rose at 1.7 (+0.0008 to +0.0029 per pair of sets), more
+#: than at 1.5 or 1.9, arms crossed, sitting, walking and arms down the
+#: most; for every arm it took the T-pose's and squat's deltoid caps.
+UPPER_ARM_TUBE = 1.7
 
 #: round an arm's root, what the peeling left to the torso but stands this
 #: many limb radii or more out past the torso's innermost shell is arm: the
@@ -894,6 +904,66 @@ def split_limb_at_joint(
         points[limb], joint, root
     )
     labels[limb] = np.where(nearer_distal, distal, proximal)
+
+
+def share_by_own_tube(
+    points: np.ndarray,
+    labels: np.ndarray,
+    part: int,
+    elbow: np.ndarray,
+    torso_parts: tuple[int, ...],
+    to_part: int,
+    factor: float = UPPER_ARM_TUBE,
+    min_nodes: int = 20,
+) -> np.ndarray:
+    """Share an upper arm and the torso by the tube round the arm's own axis.
+
+    Where an arm rests on the torso, the armholes and shells that part them
+    are planes and guesses; the arm itself is a tube. Its axis is the
+    principal axis of ``part``'s nodes, its radius their median distance
+    from it. Along the axis from ``elbow`` to one radius past the part's top
+    (its 98th percentile), torso nodes within ``factor`` radii of the axis
+    join ``part``, and ``part``'s nodes farther out go to ``to_part``.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    labels : (w,) int
+    part : int
+        The upper arm's part id.
+    elbow : (3,) float
+        The arm's elbow; the tube starts there.
+    torso_parts : tuple of int
+        Part ids the arm may take nodes from.
+    to_part : int
+        Part id the arm's nodes outside the tube go to.
+    factor : float
+    min_nodes : int
+        A part with fewer nodes is left as it is.
+
+    Returns
+    -------
+    labels : (w,) int
+        A new array.
+    """
+    labels = labels.copy()
+    nodes = np.flatnonzero(labels == part)
+    if len(nodes) < min_nodes:
+        return labels
+    centre = points[nodes].mean(axis=0)
+    axis = np.linalg.svd(points[nodes] - centre, full_matrices=False)[2][0]
+    if (np.asarray(elbow) - centre) @ axis > 0.0:
+        axis = -axis  # from the elbow up the arm
+    offset = points - centre
+    along = offset @ axis
+    radial = np.linalg.norm(offset - along[:, None] * axis, axis=1)
+    radius = float(np.median(radial[nodes]))
+    top = float(np.percentile(along[nodes], 98))
+    zone = (along > (np.asarray(elbow) - centre) @ axis) & (along < top + radius)
+    inside = radial < factor * radius
+    labels[zone & inside & np.isin(labels, torso_parts)] = part
+    labels[zone & ~inside & (labels == part)] = to_part
+    return labels
 
 
 def keep_to_tube(

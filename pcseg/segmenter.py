@@ -18,11 +18,12 @@ from scipy.spatial import cKDTree
 
 from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
-from .frame import perpendicular_unit, up_rotation
+from .frame import elevation, perpendicular_unit, up_rotation
 from .geodesic import DistanceMemo, geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
     HAND_REFINE_LIMIT,
+    HANGING_ARM,
     MIN_ROOT_DISTANCE,
     TORSO_SHARE,
     arm_branches,
@@ -66,6 +67,7 @@ from .peel import (
     keep_to_tube,
     merge_stray_pieces,
     peel_parts,
+    share_by_own_tube,
     split_head,
     split_held_hands,
     split_limb_at_joint,
@@ -792,6 +794,12 @@ def _locate_and_peel(
     labels = fill_unlabelled(work, labels)
     # and each part is one piece: the crumbs the cuts left go to the part round them
     labels = merge_stray_pieces(graph, labels)
+    # an upper arm resting on the torso, hanging or crossed, is a tube
+    # round its own axis, which parts it from the torso where they touch
+    axis = positions["fp13"] - positions["fp11"]
+    for under_key, joint_key, part in (("fp3", "fp2", 2), ("fp6", "fp5", 4)):
+        if crossed or elevation(positions[joint_key] - positions[under_key], axis) < HANGING_ARM:
+            labels = share_by_own_tube(work, labels, part, positions[joint_key], (9, 10), 10)
     positions.update(reported)
     diagnostics["head_top"] = work[head_top].tolist()
     return (

@@ -595,3 +595,33 @@ def test_a_large_second_piece_is_kept_and_background_never_takes_or_gives():
     merged = merge_stray_pieces(graph, labels, max_share=0.5)
     assert merged[9:13].tolist() == [10] * 4
     assert merged[13:].tolist() == labels[13:].tolist()
+
+
+def test_an_arm_resting_on_the_torso_and_the_torso_share_by_the_arm_s_own_tube():
+    from pcseg.peel import share_by_own_tube
+
+    rng = np.random.default_rng(1)
+    # a hanging upper arm, 4 cm round an axis from the elbow (z 0.98) to the
+    # shoulder (z 1.3), its flank (toward the torso, x < 0.2) labelled torso;
+    # the torso's side 9 cm from the axis, a strip of it labelled arm
+    angle, z = rng.uniform(0, 2 * np.pi, 600), rng.uniform(1.0, 1.3, 600)
+    arm = np.column_stack([0.2 + 0.04 * np.cos(angle), 0.04 * np.sin(angle), z])
+    side = np.column_stack(
+        [np.full(300, 0.11), rng.uniform(-0.1, 0.1, 300), rng.uniform(0.9, 1.4, 300)]
+    )
+    points = np.vstack([arm, side])
+    labels = np.array([2] * 600 + [10] * 300)
+    flank = (np.cos(angle) < -0.8) & (z > 1.02)
+    labels[:600][flank] = 10
+    strip = (np.abs(side[:, 1]) < 0.03) & (side[:, 2] > 1.03) & (side[:, 2] < 1.25)
+    labels[600:][strip] = 2
+    out = share_by_own_tube(points, labels, 2, np.array([0.2, 0.0, 0.98]), (9, 10), 10)
+    assert (out[:600] == 2).all()
+    assert (out[600:] == 10).all()
+    assert labels[:600][flank].max() == 10  # the input is not changed
+    # below the elbow the torso is left alone
+    low = np.array([[0.17, 0.0, 0.95]])
+    out = share_by_own_tube(
+        np.vstack([points, low]), np.append(labels, 10), 2, np.array([0.2, 0.0, 0.98]), (9, 10), 10
+    )
+    assert out[-1] == 10
