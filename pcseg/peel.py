@@ -95,10 +95,11 @@ THIGH_TUBE = 1.5
 #: an upper arm resting on the torso (hanging, or crossed) is the tube this
 #: many times its nodes' median distance round its own principal axis
 #: (``share_by_own_tube``): where it touches the torso, the crease lies
-#: there. Simulated on the final labels of six development sets (ee7a5a3),
-#: each set's mIoU rose at 1.7 (+0.0008 to +0.0029 per pair of sets), more
-#: than at 1.5 or 1.9, arms crossed, sitting, walking and arms down the
-#: most; for every arm it took the T-pose's and squat's deltoid caps.
+#: there. Simulated on the final labels of six development sets (ee7a5a3):
+#: 1.7 beat 1.5 and 1.9 (and 1.2, 1.4, 2.0 on two of them); for every arm
+#: it took the deltoid's cap off arms held out (T-pose, squat), so it is
+#: kept to arms that hang or cross (mIoU +0.0024 and +0.0029 on two sets
+#: of three; the pipeline, +0.0028 on 13 sets).
 UPPER_ARM_TUBE = 1.7
 
 #: round an arm's root, what the peeling left to the torso but stands this
