@@ -82,6 +82,7 @@ __all__ = [
     "elbow_at_reach",
     "FOREARM_SHARE",
     "HANGING_ARM",
+    "arm_hangs",
     "TORSO_SHARE",
     "HAND_REFINE_LIMIT",
     "HAND_MAX_THICKNESS",
@@ -1776,12 +1777,30 @@ def hanging_underarm(
         ``usual``, or None to keep the one found.
     """
     underarm, usual = np.asarray(underarm, float), np.asarray(usual, float)
-    axis = np.asarray(neck, float) - np.asarray(perineum, float)
-    if elevation(np.asarray(joint, float) - underarm, axis) >= HANGING_ARM:
+    if not arm_hangs(joint, underarm, perineum, neck):
         return None
-    if np.linalg.norm(underarm - usual) <= HANGING_UNDERARM_REACH * np.linalg.norm(axis):
+    length = np.linalg.norm(np.asarray(neck, float) - np.asarray(perineum, float))
+    if np.linalg.norm(underarm - usual) <= HANGING_UNDERARM_REACH * length:
         return None
     return usual
+
+
+def arm_hangs(
+    joint: np.ndarray, underarm: np.ndarray, perineum: np.ndarray, neck: np.ndarray
+) -> bool:
+    """Whether an arm hangs: its elbow ``HANGING_ARM`` or lower from its underarm.
+
+    Parameters
+    ----------
+    joint, underarm, perineum, neck : (3,) float
+        The elevation is over the plane normal to the perineum-to-neck axis.
+
+    Returns
+    -------
+    hangs : bool
+    """
+    axis = np.asarray(neck, float) - np.asarray(perineum, float)
+    return elevation(np.asarray(joint, float) - np.asarray(underarm, float), axis) < HANGING_ARM
 
 
 def mirror_misplaced_underarms(

@@ -953,14 +953,15 @@ def share_by_own_tube(
         return labels
     centre = points[nodes].mean(axis=0)
     axis = np.linalg.svd(points[nodes] - centre, full_matrices=False)[2][0]
-    if (np.asarray(elbow) - centre) @ axis > 0.0:
-        axis = -axis  # from the elbow up the arm
+    elbow_along = float((np.asarray(elbow) - centre) @ axis)
+    if elbow_along > 0.0:
+        axis, elbow_along = -axis, -elbow_along  # from the elbow up the arm
     offset = points - centre
     along = offset @ axis
     radial = np.linalg.norm(offset - along[:, None] * axis, axis=1)
     radius = float(np.median(radial[nodes]))
     top = float(np.percentile(along[nodes], 98))
-    zone = (along > (np.asarray(elbow) - centre) @ axis) & (along < top + radius)
+    zone = (along > elbow_along) & (along < top + radius)
     inside = radial < factor * radius
     labels[zone & inside & np.isin(labels, torso_parts)] = part
     labels[zone & ~inside & (labels == part)] = to_part

@@ -18,15 +18,15 @@ from scipy.spatial import cKDTree
 
 from .errors import InputError
 from .features import DEFAULT_TARGET_POINTS, detect_features
-from .frame import elevation, perpendicular_unit, up_rotation
+from .frame import perpendicular_unit, up_rotation
 from .geodesic import DistanceMemo, geodesic_distances, geodesic_graph, largest_components
 from .landmarks import (
     FOREARM_SHARE,
     HAND_REFINE_LIMIT,
-    HANGING_ARM,
     MIN_ROOT_DISTANCE,
     TORSO_SHARE,
     arm_branches,
+    arm_hangs,
     arm_joint,
     choose_body_tips,
     distal_axis_point,
@@ -796,10 +796,10 @@ def _locate_and_peel(
     labels = merge_stray_pieces(graph, labels)
     # an upper arm resting on the torso, hanging or crossed, is a tube
     # round its own axis, which parts it from the torso where they touch
-    axis = positions["fp13"] - positions["fp11"]
     for under_key, joint_key, part in (("fp3", "fp2", 2), ("fp6", "fp5", 4)):
-        if crossed or elevation(positions[joint_key] - positions[under_key], axis) < HANGING_ARM:
-            labels = share_by_own_tube(work, labels, part, positions[joint_key], (9, 10), 10)
+        elbow, underarm = positions[joint_key], positions[under_key]
+        if crossed or arm_hangs(elbow, underarm, positions["fp11"], positions["fp13"]):
+            labels = share_by_own_tube(work, labels, part, elbow, (9, 10), 10)
     positions.update(reported)
     diagnostics["head_top"] = work[head_top].tolist()
     return (
