@@ -75,6 +75,7 @@ __all__ = [
     "arm_joint",
     "MIN_BEND_REACH",
     "arm_branches",
+    "bent_elbow",
     "distal_axis_point",
     "higher_underarm",
     "ring_underarm",
@@ -1712,6 +1713,59 @@ def elbow_on_branch(
     if len(axis) >= 3 and plausible[-1]:
         return axis[-1].copy()
     return None
+
+
+def bent_elbow(
+    points: np.ndarray,
+    hand_distance: np.ndarray,
+    head_distance: np.ndarray,
+    hand: int,
+    candidates: np.ndarray,
+    bent: np.ndarray,
+    reach: float,
+    tolerance: float = 0.6,
+) -> np.ndarray | None:
+    """The elbow of a bent arm from the HKS candidate on its point, if one lies a forearm away.
+
+    An elbow held out (a hand on the hip) sticks out, and HKS finds it; its
+    rings part into the upper arm and the forearm (``bent_tip``), whatever
+    the hand rests on. Of the candidates within 10 cm of the elbows of hands
+    on the hips of 770 development scans, 129 of 147 are bent.
+
+    Parameters
+    ----------
+    points : (w, 3) float
+    hand_distance, head_distance : (w,) float
+        Geodesic distances from the hand's tip and from the head's.
+    hand : int
+        The hand's tip (working-point index).
+    candidates : (c,) int
+        HKS candidates that are none of the five tips.
+    bent : (c,) bool
+        Whether each candidate is a bend (``bent_tip``).
+    reach : float
+        Tip-to-elbow length expected, metres.
+    tolerance : float
+        A candidate is the elbow only if its distance from the hand lies
+        within ``tolerance`` and ``1 / tolerance`` times ``reach`` (as for
+        ``elbow_on_branch``).
+
+    Returns
+    -------
+    elbow : (3,) float or None
+        The bent candidate in that window, nearer the head than the hand
+        (a knee bent beside a hand resting on the thigh is a bend a forearm
+        away too), whose distance from the hand is nearest ``reach``; None
+        if there is none.
+    """
+    candidates = np.asarray(candidates, dtype=np.int64)
+    d = hand_distance[candidates]
+    fits = np.asarray(bent, dtype=bool) & (tolerance * reach <= d) & (d <= reach / tolerance)
+    fits &= head_distance[candidates] < head_distance[hand]
+    if not fits.any():
+        return None
+    chosen = np.flatnonzero(fits)
+    return points[candidates[chosen[np.argmin(np.abs(d[chosen] - reach))]]].copy()
 
 
 def usual_underarms(

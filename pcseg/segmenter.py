@@ -28,6 +28,8 @@ from .landmarks import (
     arm_branches,
     arm_hangs,
     arm_joint,
+    bent_elbow,
+    bent_tip,
     choose_body_tips,
     distal_axis_point,
     elbow_at_reach,
@@ -355,8 +357,9 @@ def _locate_and_peel(
     tree = cKDTree(work)
     nearest = lambda xyz: int(tree.query(xyz)[1])  # noqa: E731
     confidence: dict[str, float] = {}
+    memo = DistanceMemo(graph) if distances is None else distances
     roles, tips, tip_d, role_conf = _choose_tips(
-        work, graph, alive, candidates, persistence, diagnostics, distances=distances
+        work, graph, alive, candidates, persistence, diagnostics, distances=memo
     )
     # a hand's tip stays on the hand (a farther "extremity" is its forearm,
     # when the hand rests on the body)
@@ -569,6 +572,7 @@ def _locate_and_peel(
         forearm,
         None if crossed or held_elbows else left,
         max(flexion.values()) < THIGH_TOP_MAX_FLEXION,
+        _BendMemo(graph, memo, spare, d_head),
     )
     spilled_elbows.update(held_elbows)
     for tip_key, joint_key in (("fp1", "fp2"), ("fp4", "fp5")):
@@ -1071,6 +1075,7 @@ def _spilled_elbows(
     reach,
     left=None,
     standing=True,
+    bends=None,
 ):
     """The elbows of the arms whose hand spilled its rings at a contact.
 
@@ -1081,10 +1086,13 @@ def _spilled_elbows(
     at the elbow or ends there (not within ``OTHER_HAND_CLEARANCE`` of the
     other hand's tip: crossed arms' hand grasping the upper arm); failing
     that, the hand's ring at the forearm's length ``reach`` (metres, scaled
-    by the torso) holds it, and failing that, if ``standing`` (a straight
-    arm whose hand rests on the thigh: the ring lies on the hip), the point
-    ``reach`` from the hand's tip straight towards the underarm. Not on a
-    bent thigh, where the resting hand lies forward and the elbow is bent.
+    by the torso) holds it, then a bent HKS candidate a forearm from the
+    hand (``bent_elbow``; ``bends``, a ``_BendMemo``, says which are bent;
+    only given ``left``: crossed arms' hands grasp the other arm's elbow),
+    and failing that, if ``standing`` (a straight arm whose hand rests
+    on the thigh: the ring lies on the hip), the point ``reach`` from the
+    hand's tip straight towards the underarm. Not on a bent thigh, where
+    the resting hand lies forward and the elbow is bent.
     Given ``left``, the person's left, an answer nearer the torso's
     midplane on its own side than ``MIN_ELBOW_OFFSET`` of the torso is
     no elbow (a heavy belly's ring, under arms resting on it): the next
@@ -1115,11 +1123,43 @@ def _spilled_elbows(
             elbow = None
         if elbow is None or not _beside_torso(elbow, positions, own_side):
             elbow = elbow_at_reach(work, graph, distances[prof.tip], reach, positions[under_key])
+        # (not for crossed arms: a hand grasps the other arm by its elbow)
+        usable = bends is not None and own_side is not None
+        if usable and (elbow is None or not _beside_torso(elbow, positions, own_side)):
+            elbow = bent_elbow(
+                work,
+                distances[prof.tip],
+                bends.d_head,
+                prof.tip,
+                bends.candidates,
+                bends.bent(),
+                reach,
+            )
         if standing and (elbow is None or not _beside_torso(elbow, positions, own_side)):
             elbow = _straight_arm_elbow(work[prof.tip], positions[under_key], reach)
         if elbow is not None and _beside_torso(elbow, positions, own_side):
             elbows[tip_key] = elbow
     return elbows
+
+
+class _BendMemo:
+    """Which spare HKS candidates are bends (``bent_tip``), found when first asked.
+
+    ``distances`` is the ``DistanceMemo`` of ``graph`` that chose the tips
+    (it holds the candidates' distances already); ``d_head`` (w,) float.
+    """
+
+    def __init__(self, graph, distances, candidates, d_head):
+        self.graph, self.distances, self.d_head = graph, distances, d_head
+        self.candidates = np.asarray(candidates, dtype=np.int64)
+        self._bent = None
+
+    def bent(self) -> np.ndarray:
+        """(c,) bool, one per candidate."""
+        if self._bent is None:
+            rows = self.distances(self.candidates).reshape(len(self.candidates), -1)
+            self._bent = np.array([bent_tip(self.graph, row, self.d_head) for row in rows], bool)
+        return self._bent
 
 
 def _straight_arm_elbow(tip, underarm, reach):

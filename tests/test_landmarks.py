@@ -11,6 +11,7 @@ from pcseg.landmarks import (
     JOINT_SHARE,
     arm_branches,
     arm_joint,
+    bent_elbow,
     bent_tip,
     choose_body_tips,
     distal_axis_point,
@@ -673,6 +674,30 @@ def test_the_head_s_arm_branch_bends_at_the_elbow_of_a_hand_on_the_hip(hands_on_
         along = d_hand[[int(np.argmin(np.linalg.norm(points - c, axis=1))) for c in axis]]
         elbow = elbow_on_branch(axis, along, 0.3)
         assert np.linalg.norm(elbow - [sign * 0.42, 0, 1.18]) < 0.06, (sign, elbow)
+
+
+def test_a_bent_candidate_a_forearm_from_the_hand_is_its_elbow(hands_on_hips):
+    points, graph = hands_on_hips
+    near = lambda xyz: int(np.argmin(np.linalg.norm(points - xyz, axis=1)))  # noqa: E731
+    d_head = geodesic_distances(graph, int(np.argmax(points[:, 2])))
+    hand = near([0.17, 0, 0.98])
+    d_hand = geodesic_distances(graph, hand)
+    # HKS candidates: both elbows held out, the left shoulder, the right hand
+    elbow, other_elbow = near([0.47, 0, 1.18]), near([-0.47, 0, 1.18])
+    candidates = np.array([near([0.2, 0, 1.5]), other_elbow, elbow, near([-0.17, 0, 0.98])])
+    bent = np.array([bent_tip(graph, geodesic_distances(graph, c), d_head) for c in candidates])
+    assert bent.tolist() == [False, True, True, False]
+    found = bent_elbow(points, d_hand, d_head, hand, candidates, bent, 0.3)
+    assert np.array_equal(found, points[elbow])
+    # no bend a forearm from the hand: no answer (the other elbow lies an
+    # arm and the shoulders farther)
+    others = [0, 1, 3]
+    assert bent_elbow(points, d_hand, d_head, hand, candidates[others], bent[others], 0.3) is None
+    # nor when the forearm expected is far longer
+    assert bent_elbow(points, d_hand, d_head, hand, candidates, bent, 0.8) is None
+    # nor a bend farther from the head than the hand (a knee beside a hand
+    # resting on the thigh)
+    assert bent_elbow(points, d_hand, -d_head, hand, candidates, bent, 0.3) is None
 
 
 def test_a_branch_s_turn_at_the_wrist_is_no_elbow():
