@@ -1669,6 +1669,11 @@ def held_hand_elbow(
     return points[np.linalg.norm(points - points[other], axis=1) <= max_gap].mean(axis=0)
 
 
+def _within_reach(distance: np.ndarray, reach: float, tolerance: float) -> np.ndarray:
+    """Whether each distance (any shape) lies within ``tolerance`` to ``1 / tolerance`` reaches."""
+    return (tolerance * reach <= distance) & (distance <= reach / tolerance)
+
+
 def elbow_on_branch(
     axis: np.ndarray,
     hand_distance: np.ndarray,
@@ -1705,7 +1710,7 @@ def elbow_on_branch(
         rests on a thigh the branch turns onto it at the wrist: no elbow),
         else the plausible end, else None.
     """
-    plausible = (tolerance * reach <= hand_distance) & (hand_distance <= reach / tolerance)
+    plausible = _within_reach(hand_distance, reach, tolerance)
     if len(axis) > 2 * span:
         angles = np.where(plausible, np.nan_to_num(bend_angles(axis, span), nan=0.0), 0.0)
         if angles.max() > BEND_THRESHOLD:
@@ -1760,7 +1765,7 @@ def bent_elbow(
     """
     candidates = np.asarray(candidates, dtype=np.int64)
     d = hand_distance[candidates]
-    fits = np.asarray(bent, dtype=bool) & (tolerance * reach <= d) & (d <= reach / tolerance)
+    fits = np.asarray(bent, dtype=bool) & _within_reach(d, reach, tolerance)
     fits &= head_distance[candidates] < head_distance[hand]
     if not fits.any():
         return None
