@@ -1281,7 +1281,12 @@ def choose_body_tips(
     ends = [i for i in handy if not any(_on_the_way(from_head, pair, i, j) for j in handy)]
     if len([i for i in ends if i != head]) >= 2:
         handy = ends
-    bent: dict[int, bool] = {}  # tested only on the candidates about to be taken
+    bent: dict[int, bool] = {}  # tested only on the candidates about to be taken, once each
+
+    def is_bent(i: int) -> bool:
+        if i not in bent:
+            bent[i] = bent_tip(graph, d[i], d[head])
+        return bent[i]
 
     def pick(skip_bends: bool) -> list[int]:
         hands: list[int] = []
@@ -1292,7 +1297,7 @@ def choose_body_tips(
             for i in sorted(pool, key=lambda i: -from_head[i]):
                 if len(hands) == 2 or not apart(i, hands + [head]):
                     continue
-                if skip_bends and bent.setdefault(i, bent_tip(graph, d[i], d[head])):
+                if skip_bends and is_bent(i):
                     continue
                 hands.append(i)
         return hands

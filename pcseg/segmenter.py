@@ -1157,7 +1157,7 @@ class _BendMemo:
     def bent(self) -> np.ndarray:
         """(c,) bool, one per candidate."""
         if self._bent is None:
-            rows = self.distances(self.candidates).reshape(len(self.candidates), -1)
+            rows = self.distances(self.candidates)
             self._bent = np.array([bent_tip(self.graph, row, self.d_head) for row in rows], bool)
         return self._bent
 
