@@ -209,6 +209,10 @@ HANGING_UNDERARM_REACH = 0.1
 HELD_HANDS = {"apart": (0.7, 1.4), "rise": 0.25, "midline": 0.6}
 
 RING_STEP = 0.02  # metres
+#: an arm branch of the head's wavefront lost within this many bands of its
+#: start is no arm (half of a band split at the shoulders, a short bulge)
+#: and, when asked, is forgotten and sought again below.
+MIN_BRANCH_BANDS = 3
 #: geodesic metres between a hand candidate and either foot (two foot lengths).
 FOOT_CLEARANCE = 0.5
 #: shortest tip-to-root length of a limb, metres (a small adult's hand+forearm,
@@ -1415,7 +1419,8 @@ def arm_branches(
     width: float = 2 * RING_STEP,
     depth: float = 0.8,
     min_nodes: int = 5,
-) -> tuple[np.ndarray, np.ndarray, dict[int, int]]:
+    restart_short: bool = False,
+) -> tuple[np.ndarray, np.ndarray, dict[int, int], dict[int, np.ndarray]]:
     """The arms as branches of the head's wavefront: +1 left, -1 right, 0 elsewhere.
 
     Down from the neck the head's level sets are one ring round the
@@ -1442,6 +1447,12 @@ def arm_branches(
         the neck base to ``depth`` below it.
     min_nodes : int
         Smaller pieces of a band are ignored.
+    restart_short : bool
+        A branch lost within ``MIN_BRANCH_BANDS`` bands of its start is
+        forgotten (its nodes, armpit, axis and torso rings) and sought
+        again below. The band just below the neck can fall into two halves
+        of like size at the shoulders, and the half that is not the
+        torso's starts a branch that ends two bands on, before the arm.
 
     Returns
     -------
@@ -1459,12 +1470,14 @@ def arm_branches(
         wavefront sees it.
     """
     out = np.zeros(len(points), dtype=np.int64)
-    torso_beside = np.zeros(len(points), dtype=bool)
     last: dict[int, np.ndarray | None] = {1: None, -1: None}
     misses = {1: 0, -1: 0}
     ended = {1: False, -1: False}
     armpits: dict[int, int] = {}
     axes: dict[int, list] = {1: [], -1: []}
+    # each branch's own nodes and the torso's rings beside it, band by band
+    taken: dict[int, list] = {1: [], -1: []}
+    beside: dict[int, list] = {1: [], -1: []}
     for lo in np.arange(neck_distance + 2 * step, neck_distance + depth, step):
         band = np.flatnonzero((d_head >= lo) & (d_head < lo + width))
         if len(band) < 2 * min_nodes:
@@ -1487,15 +1500,27 @@ def arm_branches(
                 if last[side] is not None:
                     misses[side] += 1
                     ended[side] = misses[side] >= 2
+                    if ended[side] and restart_short and len(axes[side]) < MIN_BRANCH_BANDS:
+                        for nodes in taken[side]:
+                            out[nodes] = 0
+                        taken[side], beside[side], axes[side] = [], [], []
+                        armpits.pop(side, None)
+                        last[side], misses[side], ended[side] = None, 0, False
                 continue
             nodes = pieces[min(lateral)]  # the largest (pieces come largest first)
             if last[side] is None:  # the armpit: the torso's node nearest the new branch
                 gap = cKDTree(points[nodes]).query(points[torso_nodes])[0]
                 armpits[side] = int(torso_nodes[np.argmin(gap)])
-            out[nodes[out[nodes] == 0]] = side
+            fresh = nodes[out[nodes] == 0]
+            out[fresh] = side
+            taken[side].append(fresh)
             last[side], misses[side] = nodes, 0
-            torso_beside[torso_nodes] = True
+            beside[side].append(torso_nodes)
             axes[side].append(points[nodes].mean(axis=0))
+    torso_beside = np.zeros(len(points), dtype=bool)
+    for rings in beside.values():
+        for nodes in rings:
+            torso_beside[nodes] = True
     axes_out = {side: np.asarray(centres).reshape(-1, 3) for side, centres in axes.items()}
     return out, torso_beside & (out == 0), armpits, axes_out
 

@@ -499,6 +499,7 @@ def _locate_and_peel(
     # the underarms: the limb roots' or where the arm branches start, and
     # one from rings that spilled onto a knee or across the chest takes its
     # partner's place, mirrored
+    root_underarms = {key: positions[key] for key in ("fp3", "fp6")}
     misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
     # crossed arms and held hands, which the roots name wrong
     forearm = FOREARM_SHARE * float(np.linalg.norm(positions["fp13"] - positions["fp11"]))
@@ -519,6 +520,25 @@ def _locate_and_peel(
             not (misplaced and user_underarm),
             override,
         )
+    # a branch lost at the shoulders (the half of a band split there that
+    # is not the torso's) leaves its arm no armpit: the branches are sought
+    # again past it, for the underarms alone (restarted low, a branch can
+    # start at a hand hanging beside the thigh, no arm's axis; its torso
+    # rings cost a user's perineum what they won); not for crossed arms or
+    # held hands, whose forearms before the chest it finds
+    if len(neck_ring) and not (crossed or held_elbows):
+        armpits = arm_branches(
+            work,
+            graph,
+            d_head,
+            positions["fp13"],
+            float(np.median(d_head[neck_ring])),
+            left,
+            UP,
+            restart_short=True,
+        )[2]
+        positions.update(root_underarms)
+        misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
     # neither underarm can be one (both roots on the chest, or spilled low
     # or to the back's midline, as held hands and heavy resting arms do):
     # the arms are peeled towards the underarms' usual places

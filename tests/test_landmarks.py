@@ -73,6 +73,13 @@ HANDS_HELD = SEGMENTS[:5] + [
 ]
 
 
+#: the stick person with its arms hanging a hand's breadth from its sides.
+ARMS_HANGING = SEGMENTS[:5] + [
+    ((-0.19, 0, 1.42), (-0.27, 0, 0.95), 0.045),
+    ((0.19, 0, 1.42), (0.27, 0, 0.95), 0.045),
+]
+
+
 #: torso, a neck that shows 12 cm of its length, and a head.
 NECK = [
     ((0, 0, 0.9), (0, 0, 1.3), 0.15),
@@ -627,6 +634,35 @@ def test_an_arm_held_away_has_its_underarm_where_its_underside_meets_the_torso(e
     underarm = underside_underarm(points, cKDTree(points), elbow, root, 0.045, UP)
     assert underarm is not None
     assert np.linalg.norm(underarm - crease) < 0.015
+
+
+def test_an_arm_branch_lost_at_the_shoulders_is_sought_again_below():
+    # on some scans of the stick person the head's band just below the neck
+    # falls into two halves at the shoulders; the half that is not the
+    # torso's starts a branch there that ends two bands on, above the arm
+    lost_without = []
+    for seed in range(1, 6):
+        points = _working_set(ARMS_HANGING, seed)
+        graph = geodesic_graph(points)
+        d_head = geodesic_distances(graph, int(np.argmax(points[:, 2])))
+        near_neck = np.abs(points[:, 2] - 1.45) < 0.015
+        args = (points, graph, d_head, np.array([0.0, 0, 1.45]))
+        args += (float(np.median(d_head[near_neck])), np.array([1.0, 0, 0]), UP)
+        for restart in (False, True):
+            side, _, armpits, _ = arm_branches(*args, restart_short=restart)
+            for sign, (a, b, _) in ((-1, ARMS_HANGING[5]), (1, ARMS_HANGING[6])):
+                arm = (_axis_distance(points, a, b) < 0.06) & (points[:, 2] < 1.25)
+                found = (side[arm] == sign).mean() > 0.9
+                if not restart:
+                    lost_without.append(not found)
+                    continue
+                # restarted, every branch holds its arm below the armpit,
+                # and starts at the torso's side under the shoulder
+                assert found, (seed, sign)
+                x, _, z = points[armpits[sign]]
+                assert 0.12 < sign * x < 0.2 and 1.15 < z < 1.38, (seed, sign, x, z)
+    # (the split happens on some of these scans, not on all)
+    assert 0 < sum(lost_without) < len(lost_without)
 
 
 def test_a_hanging_or_raised_arm_has_no_underside_underarm():
