@@ -1304,9 +1304,13 @@ def _upright_axis(prepared, graph, alive, candidates, persistence, distances):
     ``DistanceMemo`` of ``graph``, serves every axis). An axis under which a
     foot lies no farther from the head than a hand (geodesic) does not
     count: the legs are longer than the arms, and contacts shorten both.
-    (A heavy squat deeper than tall, under its longest extent, passed at
-    0.86-0.96 with its arms taken for the legs; its true axis scored
-    0.95-0.99.)
+    An upright guess gives way only to an axis under which the head also
+    lies no lower in the body's height: standing or sitting, nothing but a
+    raised hand is above the head. (A heavy squat deeper than tall, under
+    its longest extent, passed at 0.86-0.96 with its arms taken for the
+    legs; its true axis scored 0.95-0.99. A seated body's knees, held
+    forward, stood over its feet at 0.97 under its front axis, its head at
+    0.96 under the true one, the head then 0.85 of the way up.)
 
     Returns
     -------
@@ -1315,25 +1319,33 @@ def _upright_axis(prepared, graph, alive, candidates, persistence, distances):
     """
 
     def uprightness(axis):
+        """The head's lean over the feet and its share of the body's height."""
         work = prepared.working_points @ prepared.rotation @ up_rotation(axis).T
         try:  # the tips as the segmentation would choose them, fallbacks and all
             roles, tips, tip_d, _ = _choose_tips(
                 work, graph, alive, candidates, persistence, {}, False, distances
             )
         except InputError:
-            return -1.0
+            return -1.0, 0.0
         from_head = tip_d[roles["head"]]
         if min(from_head[tips[i]] for i in roles["feet"]) <= max(
             from_head[tips[i]] for i in roles["hands"]
         ):
-            return -1.0
-        return head_over_feet(work, tips[roles["head"]], tips[list(roles["feet"])], UP)
+            return -1.0, 0.0
+        height = work[alive] @ UP
+        head = (work[tips[roles["head"]]] @ UP - height.min()) / np.ptp(height)
+        return head_over_feet(work, tips[roles["head"]], tips[list(roles["feet"])], UP), head
 
     guess = prepared.up_axis
     scores = {axis: uprightness(axis) for axis in "xyz" if axis != guess.lstrip("-")}
     scores[guess] = uprightness(guess)
-    best = max(scores, key=scores.get)
-    return best if scores[best] >= UPRIGHT and scores[best] > scores[guess] else guess
+    cosine, head = scores[guess]
+    rivals = [
+        axis
+        for axis, (c, h) in scores.items()
+        if c >= UPRIGHT and c > cosine and (cosine < UPRIGHT or h >= head)
+    ]
+    return max(rivals, key=lambda axis: scores[axis][0]) if rivals else guess
 
 
 def _live_candidates(work, candidates, persistence, alive):

@@ -314,6 +314,18 @@ def test_a_squat_whose_arms_pass_for_legs_is_stood_on_the_axis_where_the_feet_li
     assert np.mean(fit.labels_ == case.labels) > 0.7  # 0.819
 
 
+def test_a_seated_body_is_not_stood_on_its_knees():
+    # under x (its front) the knees held forward stand over the feet at
+    # 0.973, better than the head under the true z (0.957), and the body
+    # was taken lying on its back: accuracy 0.19; the head, under x 0.85 of
+    # the way up the body, is the top under z
+    case = data_synth.generate_case("sitting", seed=12)
+    assert prepare_scan(case.points).up_axis == "z"  # the premise: the guess is right
+    fit = Segmenter().fit(case.points)
+    assert fit.prepared_.up_axis == "z"
+    assert np.mean(fit.labels_ == case.labels) > 0.8  # 0.94
+
+
 def test_an_upright_guess_is_kept(a_pose_fit):
     assert a_pose_fit.prepared_.diagnostics["up_guessed"] == "longest_axis"
     assert a_pose_fit.prepared_.up_axis == "z"
