@@ -524,8 +524,9 @@ def _locate_and_peel(
     # is not the torso's) leaves its arm no armpit: the branches are sought
     # again past it, for the underarms alone (restarted low, a branch can
     # start at a hand hanging beside the thigh, no arm's axis; its torso
-    # rings cost a user's perineum what they won); not for crossed arms or
-    # held hands, whose forearms before the chest it finds
+    # rings, taken too, cost a user's true perineum more than they gave:
+    # notes/segment.md, sessions 27 to 30); not for crossed arms or held
+    # hands, whose forearms before the chest it finds
     if len(neck_ring) and not (crossed or held_elbows):
         armpits = arm_branches(
             work,
