@@ -23,6 +23,7 @@ from .geodesic import DistanceMemo, geodesic_distances, geodesic_graph, largest_
 from .landmarks import (
     FOREARM_SHARE,
     HAND_REFINE_LIMIT,
+    MIN_BRANCH_BANDS,
     MIN_ROOT_DISTANCE,
     TORSO_SHARE,
     arm_branches,
@@ -526,8 +527,10 @@ def _locate_and_peel(
     # start at a hand hanging beside the thigh, no arm's axis; its torso
     # rings, taken too, cost a user's true perineum more than they gave:
     # notes/segment.md, sessions 27 to 30); not for crossed arms or held
-    # hands, whose forearms before the chest it finds
-    if len(neck_ring) and not (crossed or held_elbows):
+    # hands, whose forearms before the chest it finds. Without a branch
+    # lost that short the search would come out the same, and is not run.
+    lost_short = any(0 < len(axis) < MIN_BRANCH_BANDS for axis in arm_axes.values())
+    if lost_short and not (crossed or held_elbows):
         armpits = arm_branches(
             work,
             graph,
