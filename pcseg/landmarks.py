@@ -905,13 +905,21 @@ def perineum_node(
     return int(idx[np.argmin(height)])
 
 
+#: metres from the top of the head within which its widest ring lies (the
+#: head, crown to chin, is about 0.13 of stature, 0.25 m at 1.9 m, and is
+#: widest above the chin)
+HEAD_WIDEST_REACH = 0.25
+
+
 def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.ndarray, float]:
     """Centre of the cross-section at the base of the neck, from the head's rings.
 
-    Down from the top of the head the rings narrow to the neck and widen at
-    the shoulders; the neck base is the ring where they start spreading (the
-    radius growing by 0.3 per unit distance, as for a limb root), or the last
-    ring before they are 1.5 times as wide as the neck, whichever comes first.
+    Down from the top of the head the rings widen over the skull, narrow to
+    the neck and widen at the shoulders; the neck is the narrowest ring below
+    the head's widest (within ``HEAD_WIDEST_REACH`` of the top), and the neck
+    base the ring where they start spreading (the radius growing by 0.3 per
+    unit distance, as for a limb root), or the last ring before they are 1.5
+    times as wide as the neck, whichever comes first.
 
     Returns
     -------
@@ -923,6 +931,13 @@ def neck_centre(points: np.ndarray, d_head: np.ndarray) -> tuple[np.ndarray, np.
     rings = level_set_rings(points, d_head, RING_STEP, 0.6)
     radii = rings.radii
     search = np.flatnonzero((rings.distance >= 0.12) & (rings.distance <= 0.40))
+    # the neck lies below the head's widest ring: over the skull the rings
+    # only widen, and a crown narrower than the neck (or a head top found
+    # off the crown, which tilts them) puts rings narrower than it above
+    over_head = np.where(rings.distance <= HEAD_WIDEST_REACH, radii, np.nan)
+    if np.isfinite(over_head).any():
+        below_head = search[search > int(np.nanargmax(over_head))]
+        search = below_head if len(below_head) else search
     narrow = int(search[np.nanargmin(radii[search])])
     jump = first_jump(radii, narrow + 1, 1.5, sustain=2)
     if jump is None:

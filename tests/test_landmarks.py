@@ -372,6 +372,25 @@ def test_neck_base_is_where_the_rings_spread_onto_the_shoulders():
     assert len(ring) and confidence > 0.5
 
 
+#: a crown narrower than the neck for its first 0.2 m (a tall, narrow head)
+TALL_HEAD = [
+    ((0, 0, 0.9), (0, 0, 1.3), 0.17),
+    ((0, 0, 1.3), (0, 0, 1.56), 0.075),
+    ((0, 0, 1.64), (0, 0, 1.68), 0.09),
+    ((0, 0, 1.70), (0, 0, 1.80), 0.055),
+]
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_the_neck_lies_below_the_head_s_widest_ring(seed):
+    # the crown's rings, narrower than the neck, were taken for it
+    points = _working_set(TALL_HEAD, seed)
+    graph = geodesic_graph(points)
+    top = int(np.argmax(points[:, 2]))
+    centre, _, _ = neck_centre(points, geodesic_distances(graph, top))
+    assert 1.30 < centre[2] < 1.56, centre
+
+
 def test_waist_is_the_narrowest_section():
     rng = np.random.default_rng(0)
     z = rng.uniform(0.0, 1.0, 20000)
