@@ -501,7 +501,10 @@ def _locate_and_peel(
     # one from rings that spilled onto a knee or across the chest takes its
     # partner's place, mirrored
     root_underarms = {key: positions[key] for key in ("fp3", "fp6")}
-    misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
+    placed, misplaced = _place_underarms(
+        root_underarms, positions, work, armpits, named_left, left, override
+    )
+    positions.update(placed)
     # crossed arms and held hands, which the roots name wrong
     forearm = FOREARM_SHARE * float(np.linalg.norm(positions["fp13"] - positions["fp11"]))
     forearm /= TORSO_SHARE
@@ -541,8 +544,10 @@ def _locate_and_peel(
             UP,
             restart_short=True,
         )[2]
-        positions.update(root_underarms)
-        misplaced = _place_underarms(positions, work, armpits, named_left, left, override)
+        placed, misplaced = _place_underarms(
+            root_underarms, positions, work, armpits, named_left, left, override
+        )
+        positions.update(placed)
     # neither underarm can be one (both roots on the chest, or spilled low
     # or to the back's midline, as held hands and heavy resting arms do):
     # the arms are peeled towards the underarms' usual places
@@ -902,19 +907,20 @@ def _kept_beside(work, beside, positions, foot_distances, crotch):
     return beside & (on_inner_shell(work, beside, positions["fp11"], positions["fp13"]) | legward)
 
 
-def _place_underarms(positions, work, armpits, named_left, left, override):
-    """Move the root underarms up to the arm branches' starts, and mirror misplaced ones.
+def _place_underarms(roots, positions, work, armpits, named_left, left, override):
+    """The root underarms moved up to the arm branches' starts, misplaced ones mirrored.
 
-    ``positions["fp3"]`` and ``["fp6"]`` are written, except where the user
-    gave them. The branch start is taken where it lies higher
-    (``higher_underarm``); an underarm then below half the torso or near
-    its midplane takes its partner's place mirrored
-    (``mirror_misplaced_underarms``).
+    The branch start is taken where it lies higher (``higher_underarm``);
+    an underarm then below half the torso or near its midplane takes its
+    partner's place mirrored (``mirror_misplaced_underarms``).
 
     Parameters
     ----------
+    roots : dict
+        ``"fp3"`` and ``"fp6"`` -> (3,) float: the limb roots' underarms
+        (the user's where given).
     positions : dict
-        Landmark key -> (3,) float; needs fp3, fp6, fp11 and fp13.
+        Landmark key -> (3,) float; needs fp11 and fp13.
     work : (w, 3) float
     armpits : dict
         Side (+1 left of the torso, -1 right) -> node where that side's arm
@@ -927,25 +933,27 @@ def _place_underarms(positions, work, armpits, named_left, left, override):
 
     Returns
     -------
+    placed : dict
+        ``"fp3"`` and ``"fp6"`` -> (3,) float, except where the user gave them.
     misplaced : set of str
         The underarm keys that were misplaced.
     """
     sides = {"fp3": named_left, "fp6": -named_left}
+    underarms = dict(roots)
     for key, side in sides.items():
         if key not in override and side in armpits:
-            positions[key] = higher_underarm(
-                positions[key], work[armpits[side]], positions["fp11"], positions["fp13"]
+            underarms[key] = higher_underarm(
+                underarms[key], work[armpits[side]], positions["fp11"], positions["fp13"]
             )
     placed, misplaced = mirror_misplaced_underarms(
-        {key: positions[key] for key in sides},
+        underarms,
         sides,
         positions["fp11"],
         positions["fp13"],
         left,
         MIN_UNDERARM_OFFSET,
     )
-    positions.update({key: xyz for key, xyz in placed.items() if key not in override})
-    return misplaced
+    return {key: xyz for key, xyz in placed.items() if key not in override}, misplaced
 
 
 def _cut_thigh_tops(work, labels, remaining, alive, named, positions, flexion, front, left):
